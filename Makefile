@@ -1,0 +1,32 @@
+# The two commands of a fresh machine:
+#   make run    the smoke-scale study end to end (figures in results/smoke/figures/)
+#   make test   the test suite
+# Each creates the virtual environment .venv when it is missing.
+PY ?= python3
+VENV := .venv
+BIN := $(VENV)/bin
+STAMP := $(VENV)/.installed
+CORES ?= 2
+SCALE ?= smoke
+
+.PHONY: run test venv bench clean-results
+
+$(STAMP): pyproject.toml
+	test -x $(BIN)/python || $(PY) -m venv $(VENV)
+	$(BIN)/python -m pip install -q --upgrade pip
+	$(BIN)/python -m pip install -q -e ".[test,lammps,slurm]"
+	touch $(STAMP)
+
+venv: $(STAMP)
+
+run: $(STAMP)
+	$(BIN)/snakemake --cores $(CORES) --config scale=$(SCALE) --printshellcmds
+
+test: $(STAMP)
+	$(BIN)/python -m pytest -q
+
+bench: $(STAMP)
+	for b in benchmarks/*.py; do $(BIN)/python $$b || exit 1; done
+
+clean-results:
+	rm -rf results/$(SCALE) logs/$(SCALE) .snakemake

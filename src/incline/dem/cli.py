@@ -1,0 +1,5 @@
+"""``incline`` subcommands of the DEM engine."""
+
+
+def register(sub):
+    return None
