@@ -1,0 +1,404 @@
+"""Numba kernels of the DEM: neighbour lists, contact forces, integration.
+
+Struct-of-arrays, reduced units, simulation frame (x downhill and periodic with period L,
+y up). No Python objects inside. Every kernel is deterministic: each grain's force is the
+sum of its contacts in a fixed order (by partner index), so results are bit-identical
+whatever the number of threads and whenever the neighbour list was rebuilt.
+
+Contact law: see ``params.py``. For pair p = (i, j), i < j, branch l = r_j - r_i
+(nearest image), n = l/|l|, t = (-n_y, n_x):
+    force on j:  F = f_n n + f_t t,  force on i: -F,
+    torque on i and on j: -R_i f_t and -R_j f_t.
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit, prange
+
+from ..config import NUMBA_OPTS
+
+# status codes returned by run_kernel
+RUN_DONE = 0
+RUN_STATIC = 1
+RUN_REBUILD = 2
+ERR_NAN = -1
+ERR_OVERLAP = -2
+ERR_BOX = -3
+
+
+@njit(**NUMBA_OPTS)
+def _within_cutoff(x, y, radius, L, skin, i, j):
+    dx = x[j] - x[i]
+    dx -= L * np.rint(dx / L)
+    dy = y[j] - y[i]
+    rc = radius[i] + radius[j] + skin
+    return dx * dx + dy * dy < rc * rc
+
+
+@njit(**NUMBA_OPTS)
+def build_pairs(x, y, radius, fixed, L, skin):
+    """Verlet pair list: all i < j, not both fixed, with centre distance < R_i + R_j + skin.
+
+    Cell list of side >= max diameter + skin, periodic along x, covering the grains'
+    actual y range (grains high above the layer only add empty rows). Pairs sorted by
+    (i, j). Falls back to the O(N^2) loop when fewer than 3 cells fit along x.
+    """
+    n = x.shape[0]
+    rmax = 0.0
+    ymin = np.inf
+    ymax = -np.inf
+    for i in range(n):
+        if radius[i] > rmax:
+            rmax = radius[i]
+        if y[i] < ymin:
+            ymin = y[i]
+        if y[i] > ymax:
+            ymax = y[i]
+    cut = 2.0 * rmax + skin
+    ncx = int(L / cut)
+    # candidate partners per grain, collected into a growing buffer
+    cap = 8 * n + 16
+    pi = np.empty(cap, np.int64)
+    pj = np.empty(cap, np.int64)
+    m = 0
+    if ncx < 3:
+        for i in range(n):
+            for j in range(i + 1, n):
+                if fixed[i] and fixed[j]:
+                    continue
+                if _within_cutoff(x, y, radius, L, skin, i, j):
+                    if m == pi.shape[0]:
+                        pi = np.concatenate((pi, np.empty(m, np.int64)))
+                        pj = np.concatenate((pj, np.empty(m, np.int64)))
+                    pi[m] = i
+                    pj[m] = j
+                    m += 1
+        return pi[:m].copy(), pj[:m].copy()
+    cwx = L / ncx
+    ncy = int((ymax - ymin) / cut) + 1
+    ncell = ncx * ncy
+    head = -np.ones(ncell, np.int64)
+    nxt = -np.ones(n, np.int64)
+    cx = np.empty(n, np.int64)
+    cy = np.empty(n, np.int64)
+    for i in range(n - 1, -1, -1):
+        ix = int(x[i] / cwx)
+        if ix >= ncx:
+            ix = ncx - 1
+        if ix < 0:
+            ix = 0
+        iy = int((y[i] - ymin) / cut)
+        if iy >= ncy:
+            iy = ncy - 1
+        cx[i] = ix
+        cy[i] = iy
+        c = iy * ncx + ix
+        nxt[i] = head[c]
+        head[c] = i
+    buf = np.empty(64, np.int64)
+    for i in range(n):
+        nb = 0
+        for ddy in range(-1, 2):
+            jy = cy[i] + ddy
+            if jy < 0 or jy >= ncy:
+                continue
+            for ddx in range(-1, 2):
+                jx = (cx[i] + ddx) % ncx
+                j = head[jy * ncx + jx]
+                while j >= 0:
+                    if j > i and not (fixed[i] and fixed[j]):
+                        if _within_cutoff(x, y, radius, L, skin, i, j):
+                            if nb == buf.shape[0]:
+                                buf = np.concatenate((buf, np.empty(nb, np.int64)))
+                            buf[nb] = j
+                            nb += 1
+                    j = nxt[j]
+        if nb > 1:
+            buf[:nb] = np.sort(buf[:nb])
+        if m + nb > pi.shape[0]:
+            newcap = 2 * (m + nb)
+            pi2 = np.empty(newcap, np.int64)
+            pj2 = np.empty(newcap, np.int64)
+            pi2[:m] = pi[:m]
+            pj2[:m] = pj[:m]
+            pi = pi2
+            pj = pj2
+        for k in range(nb):
+            pi[m] = i
+            pj[m] = buf[k]
+            m += 1
+    return pi[:m].copy(), pj[:m].copy()
+
+
+@njit(**NUMBA_OPTS)
+def carry_history(old_i, old_j, old_xi, new_i, new_j):
+    """Tangential springs of the new pair list, copied from the old one (both sorted)."""
+    xi = np.zeros(new_i.shape[0])
+    a = 0
+    nold = old_i.shape[0]
+    for b in range(new_i.shape[0]):
+        while a < nold and (old_i[a] < new_i[b] or (old_i[a] == new_i[b] and old_j[a] < new_j[b])):
+            a += 1
+        if a < nold and old_i[a] == new_i[b] and old_j[a] == new_j[b]:
+            xi[b] = old_xi[a]
+    return xi
+
+
+@njit(**NUMBA_OPTS)
+def build_csr(n, pi, pj):
+    """For each grain, its pairs in order of partner index: (ptr, pair, sign).
+
+    sign = +1 when the grain is j of the pair (it receives +F), -1 when it is i.
+    """
+    cnt = np.zeros(n + 1, np.int64)
+    for p in range(pi.shape[0]):
+        cnt[pi[p] + 1] += 1
+        cnt[pj[p] + 1] += 1
+    for g in range(n):
+        cnt[g + 1] += cnt[g]
+    fill = cnt[:-1].copy()
+    pair = np.empty(2 * pi.shape[0], np.int64)
+    sign = np.empty(2 * pi.shape[0], np.float64)
+    for p in range(pi.shape[0]):
+        i = pi[p]
+        j = pj[p]
+        pair[fill[i]] = p
+        sign[fill[i]] = -1.0
+        fill[i] += 1
+        pair[fill[j]] = p
+        sign[fill[j]] = 1.0
+        fill[j] += 1
+    return cnt, pair, sign
+
+
+@njit(**NUMBA_OPTS)
+def pair_eta(pi, pj, mass, fixed, eta_coef):
+    """Normal viscous coefficient eta = eta_coef * sqrt(m_eff) of each pair."""
+    out = np.empty(pi.shape[0])
+    for p in range(pi.shape[0]):
+        mi = mass[pi[p]]
+        mj = mass[pj[p]]
+        if fixed[pi[p]]:
+            me = mj
+        elif fixed[pj[p]]:
+            me = mi
+        else:
+            me = mi * mj / (mi + mj)
+        out[p] = eta_coef * math.sqrt(me)
+    return out
+
+
+@njit(parallel=True, **NUMBA_OPTS)
+def pair_forces(x, y, vx, vy, w, radius, pi, pj, xi, eta, pfx, pfy, pft, pfn,
+                kn, kt, mu, dt, L, update_history, max_overlap_frac, bad):
+    """Contact force of every pair (force on j; see module docstring).
+
+    With update_history, the tangential springs advance by v_t dt and are rescaled on
+    sliding; pairs out of contact get xi = 0. bad[0] receives a pair whose overlap exceeds
+    max_overlap_frac times the smaller radius (-1 if none).
+    """
+    for p in prange(pi.shape[0]):
+        i = pi[p]
+        j = pj[p]
+        dx = x[j] - x[i]
+        dx -= L * np.rint(dx / L)
+        dy = y[j] - y[i]
+        rs = radius[i] + radius[j]
+        r2 = dx * dx + dy * dy
+        if r2 >= rs * rs:
+            pfx[p] = 0.0
+            pfy[p] = 0.0
+            pft[p] = 0.0
+            pfn[p] = 0.0
+            if update_history:
+                xi[p] = 0.0
+            continue
+        r = math.sqrt(r2)
+        nx = dx / r
+        ny = dy / r
+        delta = rs - r
+        rmin = radius[i] if radius[i] < radius[j] else radius[j]
+        if delta > max_overlap_frac * rmin:
+            bad[0] = p
+        dvx = vx[j] - vx[i]
+        dvy = vy[j] - vy[i]
+        vn = dvx * nx + dvy * ny
+        vt = -dvx * ny + dvy * nx - (radius[i] * w[i] + radius[j] * w[j])
+        fn = kn * delta - eta[p] * vn
+        if fn < 0.0:
+            fn = 0.0
+        s = xi[p]
+        if update_history:
+            s += vt * dt
+        ft = -kt * s
+        fmax = mu * fn
+        if ft > fmax:
+            ft = fmax
+            s = -ft / kt if kt > 0.0 else 0.0
+        elif ft < -fmax:
+            ft = -fmax
+            s = -ft / kt if kt > 0.0 else 0.0
+        if update_history:
+            xi[p] = s
+        pfx[p] = fn * nx - ft * ny
+        pfy[p] = fn * ny + ft * nx
+        pft[p] = ft
+        pfn[p] = fn
+
+
+@njit(parallel=True, **NUMBA_OPTS)
+def accumulate(radius, mass, ptr, pair, sign, pfx, pfy, pft, gx, gy, extfx, extfy, fx, fy, tq):
+    """Net force (contacts + gravity + external) and torque on every grain."""
+    n = radius.shape[0]
+    for g in prange(n):
+        sx = 0.0
+        sy = 0.0
+        st = 0.0
+        for k in range(ptr[g], ptr[g + 1]):
+            p = pair[k]
+            sx += sign[k] * pfx[p]
+            sy += sign[k] * pfy[p]
+            st += pft[p]
+        fx[g] = sx + mass[g] * gx + extfx[g]
+        fy[g] = sy + mass[g] * gy + extfy[g]
+        tq[g] = -radius[g] * st
+
+
+@njit(parallel=True, **NUMBA_OPTS)
+def kick_drift(x, y, vx, vy, w, fx, fy, tq, mass, inertia, fixed, img, xb, yb,
+               dt, L, gamma, y_lo, y_hi, skin, flags):
+    """First half of a velocity-Verlet step for mobile grains: a kick of dt/2, then a
+    drift of dt, with x wrapped into [0, L) and its image counter updated. Global viscous
+    damping -gamma m v (and -gamma I w) acts in the kicks (gamma = 0 outside relaxation).
+
+    flags[0]: grains whose displacement since the last list build exceeds skin/2;
+    flags[1]: a NaN grain (index + 1); flags[2]: a grain out of [y_lo, y_hi] (index + 1).
+    """
+    n = x.shape[0]
+    hdt = 0.5 * dt
+    lim = 0.25 * skin * skin
+    moved = 0
+    for g in prange(n):
+        if fixed[g]:
+            continue
+        ax = fx[g] / mass[g] - gamma * vx[g]
+        ay = fy[g] / mass[g] - gamma * vy[g]
+        aw = tq[g] / inertia[g] - gamma * w[g]
+        vx[g] += hdt * ax
+        vy[g] += hdt * ay
+        w[g] += hdt * aw
+        xn = x[g] + dt * vx[g]
+        if xn >= L:
+            xn -= L
+            img[g] += 1
+        elif xn < 0.0:
+            xn += L
+            img[g] -= 1
+        x[g] = xn
+        y[g] += dt * vy[g]
+        if not (math.isfinite(x[g]) and math.isfinite(y[g]) and math.isfinite(w[g])):
+            flags[1] = g + 1
+        elif y[g] < y_lo or y[g] > y_hi:
+            flags[2] = g + 1
+        ddx = x[g] - xb[g]
+        ddx -= L * np.rint(ddx / L)
+        ddy = y[g] - yb[g]
+        if ddx * ddx + ddy * ddy > lim:
+            moved += 1
+    flags[0] = moved
+
+
+@njit(parallel=True, **NUMBA_OPTS)
+def final_kick(vx, vy, w, fx, fy, tq, mass, inertia, fixed, dt, gamma):
+    """Second half kick of velocity Verlet (damping on the half-step velocity)."""
+    hdt = 0.5 * dt
+    for g in prange(vx.shape[0]):
+        if fixed[g]:
+            continue
+        vx[g] += hdt * (fx[g] / mass[g] - gamma * vx[g])
+        vy[g] += hdt * (fy[g] / mass[g] - gamma * vy[g])
+        w[g] += hdt * (tq[g] / inertia[g] - gamma * w[g])
+
+
+@njit(**NUMBA_OPTS)
+def equilibrium_measures(fx, fy, tq, vx, vy, w, mass, inertia, radius, fixed, g):
+    """(max |F|/(m g), max |T|/(m g R), kinetic energy per mobile grain) over mobile grains.
+
+    F and T are the unbalanced force and torque without the global damping term.
+    """
+    fmax = 0.0
+    tmax = 0.0
+    ke = 0.0
+    nm = 0
+    for i in range(fx.shape[0]):
+        if fixed[i]:
+            continue
+        nm += 1
+        wgt = mass[i] * g
+        f = math.sqrt(fx[i] * fx[i] + fy[i] * fy[i]) / wgt
+        t = abs(tq[i]) / (wgt * radius[i])
+        if f > fmax:
+            fmax = f
+        if t > tmax:
+            tmax = t
+        ke += 0.5 * mass[i] * (vx[i] * vx[i] + vy[i] * vy[i]) + 0.5 * inertia[i] * w[i] * w[i]
+    if nm > 0:
+        ke /= nm
+    return fmax, tmax, ke
+
+
+@njit(**NUMBA_OPTS)
+def run_kernel(nsteps, x, y, vx, vy, w, fx, fy, tq, img, radius, mass, inertia, fixed,
+               extfx, extfy, xb, yb, pi, pj, xi, eta, ptr, pair, sign, pfx, pfy, pft, pfn,
+               kn, kt, mu, dt, L, gx, gy, gamma, skin, y_lo, y_hi, max_overlap_frac,
+               check_every, force_tol, ke_tol, hold_checks, held, midstep, step0, out):
+    """Advance up to nsteps velocity-Verlet steps with the given pair list.
+
+    Forces fx, fy, tq must be those of the current state on entry (they are on exit).
+    Returns (status, steps done, consecutive static checks). Stops early with
+    RUN_REBUILD right after the drift in which a grain moved more than skin/2 since the
+    list was built: the caller rebuilds the list and calls again with midstep=True, which
+    completes that step (forces, second kick) before going on. RUN_STATIC when
+    the static criterion held for hold_checks consecutive checks (hold_checks <= 0
+    disables it; checks fall on global steps step0 + s + 1 that are multiples of
+    check_every, so they do not depend on when lists are rebuilt), or an error code.
+    out receives [fmax, tmax, ke, bad grain/pair].
+    """
+    flags = np.zeros(3, np.int64)
+    bad = -np.ones(1, np.int64)
+    g = math.sqrt(gx * gx + gy * gy)
+    if g == 0.0:
+        g = 1.0
+    for s in range(nsteps):
+        if s > 0 or not midstep:
+            kick_drift(x, y, vx, vy, w, fx, fy, tq, mass, inertia, fixed, img, xb, yb,
+                       dt, L, gamma, y_lo, y_hi, skin, flags)
+            if flags[1] > 0:
+                out[3] = flags[1] - 1
+                return ERR_NAN, s, held
+            if flags[2] > 0:
+                out[3] = flags[2] - 1
+                return ERR_BOX, s, held
+            if flags[0] > 0:
+                return RUN_REBUILD, s, held
+        pair_forces(x, y, vx, vy, w, radius, pi, pj, xi, eta, pfx, pfy, pft, pfn,
+                    kn, kt, mu, dt, L, True, max_overlap_frac, bad)
+        if bad[0] >= 0:
+            out[3] = bad[0]
+            return ERR_OVERLAP, s + 1, held
+        accumulate(radius, mass, ptr, pair, sign, pfx, pfy, pft, gx, gy, extfx, extfy, fx, fy, tq)
+        final_kick(vx, vy, w, fx, fy, tq, mass, inertia, fixed, dt, gamma)
+        if hold_checks > 0 and (step0 + s + 1) % check_every == 0:
+            fm, tm, ke = equilibrium_measures(fx, fy, tq, vx, vy, w, mass, inertia, radius, fixed, g)
+            out[0] = fm
+            out[1] = tm
+            out[2] = ke
+            if fm < force_tol and tm < force_tol and ke < ke_tol:
+                held += 1
+                if held >= hold_checks:
+                    return RUN_STATIC, s + 1, held
+            else:
+                held = 0
+    return RUN_DONE, nsteps, held

@@ -1,0 +1,313 @@
+"""The DEM simulation object: state, neighbour lists, runs, static equilibrium.
+
+Simulation frame (CONVENTIONS.md): x along the substrate, downhill, periodic with period
+L; y normal to it, up; gravity g (sin alpha, -cos alpha) with g = 1. Reduced units.
+
+Reaching static equilibrium fast (``run_to_static(gamma=...)``): a global viscous damping
+force -gamma m v and torque -gamma I w act on every mobile grain while it is on. It is a
+relaxation device only: it is switched on by the protocols for the final relaxation (and
+between GG drops), never while a protocol's dynamics matter (rain, flow). Its default
+rate ``GAMMA_RELAX`` (1/time) damps the layer's slow collective "breathing" mode, which
+contact damping alone takes ~10^5 steps to kill (benchmarks/relaxation.py measures it).
+
+Static criterion (:class:`StaticCriterion`): checked every ``check_every`` steps; the
+layer is static when, for every mobile grain, |unbalanced force| < force_tol m g,
+|unbalanced torque| < force_tol m g R, and the kinetic energy per mobile grain is
+< ke_tol <m> g <d>, at every check during ``hold_time``.
+"""
+from __future__ import annotations
+
+import dataclasses
+import logging
+import math
+import time as _time
+
+import numpy as np
+
+from .. import config as C
+from . import _kernels as K
+from .params import ContactModel
+
+log = logging.getLogger("incline.dem")
+
+GAMMA_RELAX = 2.0   # 1 / sqrt(<d>/g), global damping rate used for relaxation
+DEFAULT_SKIN = 0.25  # <d>
+
+
+class SimulationError(RuntimeError):
+    """A loud failure of the integration (NaN, excessive overlap, grain out of the box)."""
+
+
+@dataclasses.dataclass(frozen=True)
+class StaticCriterion:
+    force_tol: float = C.STATIC_FORCE_TOL
+    ke_tol: float = C.STATIC_KE_TOL
+    hold_time: float = C.STATIC_HOLD_TIME
+    check_every: int = 50
+
+    def __post_init__(self):
+        for name in ("force_tol", "ke_tol", "hold_time"):
+            v = getattr(self, name)
+            if not (v > 0 and math.isfinite(v)):
+                raise ValueError(f"static criterion: {name} = {v} must be > 0")
+        if self.check_every < 1:
+            raise ValueError("static criterion: check_every must be >= 1")
+
+    def hold_checks(self, dt: float) -> int:
+        return max(1, int(math.ceil(self.hold_time / (self.check_every * dt))))
+
+
+class Simulation:
+    """A periodic-in-x packing of discs over fixed substrate grains.
+
+    Parameters are in reduced units; ``alpha`` in degrees. Masses default to d^2 (so that
+    <m> = 1 when <d^2> = 1 is not assumed: pass masses explicitly to control it).
+    """
+
+    def __init__(self, x, y, radius, mass, fixed, L, model: ContactModel, alpha: float,
+                 vx=None, vy=None, w=None, skin: float = DEFAULT_SKIN,
+                 y_lo: float | None = None, y_hi: float | None = None,
+                 max_overlap_frac: float = C.MAX_OVERLAP_FRACTION):
+        n = len(x)
+        self.n = n
+        self.L = float(L)
+        self.model = model
+        f64 = lambda a: np.ascontiguousarray(a, dtype=np.float64).copy()
+        self.x = np.mod(f64(x), self.L)
+        self.y = f64(y)
+        self.radius = f64(radius)
+        self.mass = f64(mass)
+        self.fixed = np.ascontiguousarray(fixed, dtype=np.uint8).copy()
+        self.inertia = 0.5 * self.mass * self.radius ** 2
+        z = np.zeros(n)
+        self.vx = f64(vx) if vx is not None else z.copy()
+        self.vy = f64(vy) if vy is not None else z.copy()
+        self.w = f64(w) if w is not None else z.copy()
+        self.vx[self.fixed == 1] = 0.0
+        self.vy[self.fixed == 1] = 0.0
+        self.w[self.fixed == 1] = 0.0
+        self.img = np.zeros(n, np.int64)
+        self.extfx = z.copy()
+        self.extfy = z.copy()
+        self.fx = z.copy()
+        self.fy = z.copy()
+        self.tq = z.copy()
+        self.skin = float(skin)
+        self.max_overlap_frac = float(max_overlap_frac)
+        self.y_lo = float(np.min(self.y) - 5.0) if y_lo is None else float(y_lo)
+        self.y_hi = float(np.max(self.y) + 100.0) if y_hi is None else float(y_hi)
+        self.time = 0.0
+        self.step = 0
+        self.alpha = float(alpha)
+        self.dt = model.dt
+        self._check_inputs()
+        self.pi = np.zeros(0, np.int64)
+        self.pj = np.zeros(0, np.int64)
+        self.xi = np.zeros(0)
+        self._rebuild()
+        self._compute_forces(update_history=False)
+
+    # ------------------------------------------------------------------ checks
+    def _check_inputs(self):
+        if self.L <= 0:
+            raise ValueError(f"period L = {self.L} must be > 0")
+        for name in ("x", "y", "radius", "mass"):
+            a = getattr(self, name)
+            if a.shape != (self.n,) or not np.all(np.isfinite(a)):
+                raise ValueError(f"{name} must be {self.n} finite values")
+        if np.any(self.radius <= 0) or np.any(self.mass <= 0):
+            raise ValueError("radius and mass must be > 0 for every grain")
+        if 2 * (2 * self.radius.max() + self.skin) > self.L:
+            raise ValueError(f"period L = {self.L} must exceed twice the neighbour cut-off")
+        mob = self.fixed == 0
+        if mob.any():
+            m_eff_min = 0.5 * self.mass[mob].min()
+            omega = math.sqrt(max(self.model.kn, 3.0 * self.model.kt) / m_eff_min)
+            if self.dt * omega > 0.5:
+                raise ValueError(
+                    f"time step dt = {self.dt:.3g} too large for the stiffness: dt * omega_max = "
+                    f"{self.dt * omega:.3g} must be < 0.5 (lighter grains or stiffer springs "
+                    "need a smaller dt_over_tc)")
+
+    @property
+    def gravity(self):
+        a = math.radians(self.alpha)
+        return math.sin(a), -math.cos(a)
+
+    def set_alpha(self, alpha: float):
+        """Tilt the substrate to alpha (degrees): only gravity's direction changes."""
+        self.alpha = float(alpha)
+        self._compute_forces(update_history=False)
+
+    def set_external_force(self, fx, fy):
+        self.extfx = np.ascontiguousarray(fx, dtype=np.float64).copy()
+        self.extfy = np.ascontiguousarray(fy, dtype=np.float64).copy()
+        self._compute_forces(update_history=False)
+
+    # ------------------------------------------------------------------ lists
+    def _rebuild(self):
+        ni, nj = K.build_pairs(self.x, self.y, self.radius, self.fixed, self.L, self.skin)
+        self.xi = K.carry_history(self.pi, self.pj, self.xi, ni, nj)
+        self.pi, self.pj = ni, nj
+        self.ptr, self.pair, self.sign = K.build_csr(self.n, ni, nj)
+        self.eta = K.pair_eta(ni, nj, self.mass, self.fixed, 2.0 * self.model.zeta * math.sqrt(self.model.kn))
+        m = ni.shape[0]
+        self.pfx = np.zeros(m)
+        self.pfy = np.zeros(m)
+        self.pft = np.zeros(m)
+        self.pfn = np.zeros(m)
+        self.xb = self.x.copy()
+        self.yb = self.y.copy()
+        self.n_rebuilds = getattr(self, "n_rebuilds", -1) + 1
+
+    def _compute_forces(self, update_history: bool):
+        bad = -np.ones(1, np.int64)
+        m = self.model
+        K.pair_forces(self.x, self.y, self.vx, self.vy, self.w, self.radius, self.pi, self.pj,
+                      self.xi, self.eta, self.pfx, self.pfy, self.pft, self.pfn,
+                      m.kn, m.kt, m.mu, self.dt, self.L, update_history, self.max_overlap_frac, bad)
+        gx, gy = self.gravity
+        K.accumulate(self.radius, self.mass, self.ptr, self.pair, self.sign, self.pfx, self.pfy,
+                     self.pft, gx, gy, self.extfx, self.extfy, self.fx, self.fy, self.tq)
+        if bad[0] >= 0:
+            self._raise(K.ERR_OVERLAP, bad[0])
+
+    # ------------------------------------------------------------------ running
+    def _raise(self, code, who):
+        if code == K.ERR_OVERLAP:
+            i, j = int(self.pi[who]), int(self.pj[who])
+            raise SimulationError(
+                f"step {self.step}: overlap of grains {i} and {j} exceeds "
+                f"{self.max_overlap_frac} of the smaller radius (time step too large, "
+                "or grains inserted overlapping)")
+        if code == K.ERR_NAN:
+            raise SimulationError(f"step {self.step}: grain {int(who)} has a non-finite position or spin")
+        if code == K.ERR_BOX:
+            raise SimulationError(
+                f"step {self.step}: grain {int(who)} left the box (y = {self.y[who]:.4g} outside "
+                f"[{self.y_lo:.4g}, {self.y_hi:.4g}])")
+        raise SimulationError(f"step {self.step}: error code {code}")
+
+    def run(self, nsteps: int, gamma: float = 0.0, criterion: StaticCriterion | None = None,
+            _held: int = 0):
+        """Advance up to nsteps steps; returns (status, consecutive static checks).
+
+        status is "done" or, with a criterion, "static" as soon as it holds.
+        """
+        m = self.model
+        gx, gy = self.gravity
+        out = np.zeros(4)
+        done = 0
+        midstep = False
+        held = _held
+        crit = criterion
+        hold_checks = crit.hold_checks(self.dt) if crit else 0
+        check_every = crit.check_every if crit else 1
+        ftol = crit.force_tol if crit else 0.0
+        ketol = crit.ke_tol if crit else 0.0
+        self.last_measures = (math.nan, math.nan, math.nan)
+        while done < nsteps:
+            status, k, held = K.run_kernel(
+                nsteps - done, self.x, self.y, self.vx, self.vy, self.w, self.fx, self.fy, self.tq,
+                self.img, self.radius, self.mass, self.inertia, self.fixed, self.extfx, self.extfy,
+                self.xb, self.yb, self.pi, self.pj, self.xi, self.eta, self.ptr, self.pair, self.sign,
+                self.pfx, self.pfy, self.pft, self.pfn, m.kn, m.kt, m.mu, self.dt, self.L, gx, gy,
+                float(gamma), self.skin, self.y_lo, self.y_hi, self.max_overlap_frac,
+                check_every, ftol, ketol, hold_checks, held, midstep, self.step, out)
+            done += k
+            self.step += k
+            self.time = self.step * self.dt
+            if crit:
+                self.last_measures = (out[0], out[1], out[2])
+            if status == K.RUN_REBUILD:
+                self._rebuild()
+                midstep = True
+                continue
+            midstep = False
+            if status < 0:
+                self._raise(status, int(out[3]))
+            if status == K.RUN_STATIC:
+                return "static", held
+        return "done", held
+
+    def run_to_static(self, max_time: float, gamma: float = GAMMA_RELAX,
+                      criterion: StaticCriterion | None = None, chunk: int = 5000,
+                      log_every: float = 5.0, on_chunk=None, label: str = "relax"):
+        """Run until the static criterion holds ("static") or for max_time ("flowing").
+
+        Logs progress (step, simulated time, kinetic energy per grain, largest unbalanced
+        force) every ``log_every`` wall seconds; ``on_chunk(sim)`` is called between
+        chunks (checkpoints).
+        """
+        crit = criterion or StaticCriterion()
+        t_end = self.time + max_time
+        held = 0
+        last = _time.monotonic()
+        while self.time < t_end - 0.5 * self.dt:
+            nst = min(chunk, int(round((t_end - self.time) / self.dt)))
+            if nst <= 0:
+                break
+            status, held = self.run(nst, gamma=gamma, criterion=crit, _held=held)
+            if status == "static":
+                return "static"
+            now = _time.monotonic()
+            if now - last > log_every:
+                fm, tm, ke = self.last_measures
+                log.info("%s: step %d  t %.1f  KE/grain %.3g  max|F|/mg %.3g  max|T|/mgR %.3g",
+                         label, self.step, self.time, ke, fm, tm)
+                last = now
+            if on_chunk is not None:
+                on_chunk(self)
+        return "flowing"
+
+    # ------------------------------------------------------------------ measures
+    def kinetic_energy(self) -> float:
+        mob = self.fixed == 0
+        return float(0.5 * np.sum(self.mass[mob] * (self.vx[mob] ** 2 + self.vy[mob] ** 2))
+                     + 0.5 * np.sum(self.inertia[mob] * self.w[mob] ** 2))
+
+    def contacts(self):
+        """Contacts now in geometric overlap: dict of arrays i, j, nx, ny, fn, ft, xi, delta.
+
+        fn and ft are those of the last force evaluation (the state's own forces).
+        """
+        dx = self.x[self.pj] - self.x[self.pi]
+        dx -= self.L * np.rint(dx / self.L)
+        dy = self.y[self.pj] - self.y[self.pi]
+        r = np.hypot(dx, dy)
+        rs = self.radius[self.pi] + self.radius[self.pj]
+        on = r < rs
+        return dict(i=self.pi[on].copy(), j=self.pj[on].copy(), nx=dx[on] / r[on], ny=dy[on] / r[on],
+                    fn=self.pfn[on].copy(), ft=self.pft[on].copy(), xi=self.xi[on].copy(),
+                    delta=(rs - r)[on])
+
+    def unwrapped_x(self):
+        return self.x + self.img * self.L
+
+    def pair_force_check(self):
+        """Net force and torque on each grain from the stored pair forces (no gravity)."""
+        c = self.contacts()
+        fx = np.zeros(self.n); fy = np.zeros(self.n); tq = np.zeros(self.n)
+        Fx = c["fn"] * c["nx"] - c["ft"] * c["ny"]
+        Fy = c["fn"] * c["ny"] + c["ft"] * c["nx"]
+        np.add.at(fx, c["j"], Fx); np.add.at(fy, c["j"], Fy)
+        np.add.at(fx, c["i"], -Fx); np.add.at(fy, c["i"], -Fy)
+        np.add.at(tq, c["j"], -self.radius[c["j"]] * c["ft"])
+        np.add.at(tq, c["i"], -self.radius[c["i"]] * c["ft"])
+        return fx, fy, tq
+
+    def subset(self, keep):
+        """A new Simulation of the grains where ``keep`` is True (history of kept pairs kept)."""
+        keep = np.asarray(keep, bool)
+        idx = -np.ones(self.n, np.int64)
+        idx[keep] = np.arange(keep.sum())
+        s = Simulation(self.x[keep], self.y[keep], self.radius[keep], self.mass[keep],
+                       self.fixed[keep], self.L, self.model, self.alpha, self.vx[keep],
+                       self.vy[keep], self.w[keep], self.skin, self.y_lo, self.y_hi,
+                       self.max_overlap_frac)
+        pk = keep[self.pi] & keep[self.pj]
+        s.xi = K.carry_history(idx[self.pi[pk]], idx[self.pj[pk]], self.xi[pk], s.pi, s.pj)
+        s.img = self.img[keep].copy()
+        s.time, s.step = self.time, self.step
+        s._compute_forces(update_history=False)
+        return s

@@ -1,0 +1,128 @@
+"""Saving and loading the full DEM state, and the Layer dataset of a packing.
+
+The state file (netCDF through xarray) holds everything a restart needs to follow the
+same trajectory bit for bit: positions, velocities, spins, image counters, radii, masses,
+fixed flags, the last computed forces and torques (they enter the next half kick), the
+tangential springs of every pair with a non-zero spring, time, step, external forces,
+the contact-model inputs, alpha, L and the box limits.
+"""
+from __future__ import annotations
+
+import numpy as np
+import xarray as xr
+
+from ..io import attrs, read_netcdf, write_netcdf
+from ..layer import make_layer_dataset
+from . import _kernels as K
+from .engine import Simulation
+from .params import ContactModel
+
+_GRAIN_VARS = {
+    "x": ("length", "position along the slope, wrapped into [0, L)"),
+    "y": ("length", "height above the substrate line"),
+    "vx": ("1", "velocity along x, <d>/sqrt(<d>/g)"),
+    "vy": ("1", "velocity along y, <d>/sqrt(<d>/g)"),
+    "w": ("1", "spin (counter-clockwise), 1/sqrt(<d>/g)"),
+    "radius": ("length", "grain radius"),
+    "mass": ("mass", "grain mass"),
+    "fx": ("force", "net force along x at the last evaluation"),
+    "fy": ("force", "net force along y at the last evaluation"),
+    "tq": ("1", "net torque at the last evaluation, <m> g <d>"),
+    "extfx": ("force", "external force along x"),
+    "extfy": ("force", "external force along y"),
+}
+
+
+def state_dataset(sim: Simulation, **extra_attrs) -> xr.Dataset:
+    data = {k: ("grain", getattr(sim, k), attrs(u, ln)) for k, (u, ln) in _GRAIN_VARS.items()}
+    data["fixed"] = ("grain", sim.fixed.astype(np.int8), attrs("1", "1 for fixed substrate grains"))
+    data["img"] = ("grain", sim.img, attrs("1", "periodic image counter along x"))
+    keep = sim.xi != 0.0
+    data["spring_i"] = ("spring", sim.pi[keep], attrs("1", "first grain of a tangential spring"))
+    data["spring_j"] = ("spring", sim.pj[keep], attrs("1", "second grain of a tangential spring"))
+    data["spring_xi"] = ("spring", sim.xi[keep], attrs("length", "tangential spring elongation"))
+    m = sim.model
+    a = dict(kind="incline-dem-state", L=sim.L, alpha=sim.alpha, time=sim.time, step=int(sim.step),
+             kn=m.kn, kt_over_kn=m.kt_over_kn, mu=m.mu, restitution=m.restitution,
+             dt_over_tc=m.dt_over_tc, skin=sim.skin, y_lo=sim.y_lo, y_hi=sim.y_hi,
+             max_overlap_frac=sim.max_overlap_frac)
+    a.update(extra_attrs)
+    return xr.Dataset(data, attrs=a)
+
+
+def save_state(sim: Simulation, path, config=None, **extra_attrs):
+    return write_netcdf(state_dataset(sim, **extra_attrs), path, config=config)
+
+
+def simulation_from_state(ds: xr.Dataset) -> Simulation:
+    a = ds.attrs
+    model = ContactModel(kn=a["kn"], kt_over_kn=a["kt_over_kn"], mu=a["mu"],
+                         restitution=a["restitution"], dt_over_tc=a["dt_over_tc"])
+    v = lambda k: ds[k].values
+    sim = Simulation(v("x"), v("y"), v("radius"), v("mass"), v("fixed"), a["L"], model,
+                     a["alpha"], v("vx"), v("vy"), v("w"), a["skin"], a["y_lo"], a["y_hi"],
+                     a["max_overlap_frac"])
+    # exact restore (Simulation wraps x with np.mod, which is the identity on [0, L))
+    sim.x[:] = v("x")
+    sim.img[:] = v("img")
+    sim.extfx[:] = v("extfx")
+    sim.extfy[:] = v("extfy")
+    si, sj = v("spring_i").astype(np.int64), v("spring_j").astype(np.int64)
+    order = np.lexsort((sj, si))
+    sim.xi = K.carry_history(si[order], sj[order], v("spring_xi")[order], sim.pi, sim.pj)
+    sim._compute_forces(update_history=False)   # pair forces for contacts(); net forces restored next
+    sim.fx[:] = v("fx")
+    sim.fy[:] = v("fy")
+    sim.tq[:] = v("tq")
+    sim.time = float(a["time"])
+    sim.step = int(a["step"])
+    return sim
+
+
+def load_state(path) -> Simulation:
+    return simulation_from_state(read_netcdf(path))
+
+
+def layer_dataset(sim: Simulation, *, prep: str, seed: int, outcome: str, **extra_attrs) -> xr.Dataset:
+    """The Layer dataset of CONVENTIONS.md for the current state (contacts in overlap)."""
+    c = sim.contacts()
+    m = sim.model
+    extra_vars = {
+        "vx": ("grain", sim.vx.copy(), attrs("1", "velocity along x, <d>/sqrt(<d>/g)")),
+        "vy": ("grain", sim.vy.copy(), attrs("1", "velocity along y, <d>/sqrt(<d>/g)")),
+        "w": ("grain", sim.w.copy(), attrs("1", "spin, 1/sqrt(<d>/g)")),
+        "img": ("grain", sim.img.copy(), attrs("1", "periodic image counter along x")),
+        "xi": ("contact", c["xi"], attrs("length", "tangential spring elongation")),
+        "delta": ("contact", c["delta"], attrs("length", "overlap")),
+    }
+    return make_layer_dataset(
+        sim.x, sim.y, sim.radius, sim.mass, sim.fixed, c["i"], c["j"], c["nx"], c["ny"],
+        c["fn"], c["ft"], alpha=sim.alpha, mu=m.mu, kn=m.kn, kt=m.kt, L=sim.L, dt=sim.dt,
+        seed=seed, prep=prep, outcome=outcome, extra_vars=extra_vars,
+        restitution=m.restitution, t_c=m.t_c, zeta=m.zeta, time=sim.time, step=int(sim.step),
+        skin=sim.skin, y_lo=sim.y_lo, y_hi=sim.y_hi, kt_over_kn=m.kt_over_kn,
+        dt_over_tc=m.dt_over_tc, max_overlap_frac=sim.max_overlap_frac, **extra_attrs)
+
+
+def simulation_from_layer(ds: xr.Dataset) -> Simulation:
+    """Rebuild a Simulation from a Layer dataset (springs restored from ``xi``)."""
+    a = ds.attrs
+    model = ContactModel(kn=a["kn"], kt_over_kn=a.get("kt_over_kn", a["kt"] / a["kn"]), mu=a["mu"],
+                         restitution=a.get("restitution", 0.5),
+                         dt_over_tc=a.get("dt_over_tc", 0.02))
+    v = lambda k: ds[k].values
+    get = lambda k: v(k) if k in ds else None
+    sim = Simulation(v("x"), v("y"), v("radius"), v("mass"), v("fixed"), a["L"], model, a["alpha"],
+                     get("vx"), get("vy"), get("w"), a.get("skin", 0.25), a.get("y_lo"),
+                     a.get("y_hi"), a.get("max_overlap_frac", 0.2))
+    if "xi" in ds:
+        ci, cj = v("contact_i").astype(np.int64), v("contact_j").astype(np.int64)
+        lo, hi = np.minimum(ci, cj), np.maximum(ci, cj)
+        order = np.lexsort((hi, lo))
+        sim.xi = K.carry_history(lo[order], hi[order], v("xi")[order], sim.pi, sim.pj)
+        sim._compute_forces(update_history=False)
+    if "img" in ds:
+        sim.img[:] = v("img")
+    sim.time = float(a.get("time", 0.0))
+    sim.step = int(a.get("step", 0))
+    return sim
