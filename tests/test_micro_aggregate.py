@@ -104,6 +104,9 @@ def test_command_line(tmp_path, monkeypatch, capsys):
     a = io.read_netcdf(agg)
     assert int(a.n_static) == 2 and int(a.n_flowing) == 1
     assert float(a.Z) == pytest.approx(np.mean([float(io.read_netcdf(o).Z) for o in outs]))
+    # no flowing layer at all
+    assert cli.main(["micro-aggregate", *map(str, outs), "--out", str(agg)]) == 0
+    assert int(io.read_netcdf(agg).n_flowing) == 0
 
 
 def test_empty_bulk_gives_nan_not_an_error():

@@ -33,6 +33,7 @@ def test_known_sliding_contacts_in_a_tilted_square_lattice():
     # contact points midway between two grains of row 1 (y = 1): t = 1, 2, .., M (mod L)
     np.testing.assert_allclose(np.sort(m.sliding_t.values), np.sort(np.mod(np.arange(1, M + 1), M)))
     np.testing.assert_allclose(m.sliding_n.values, ds.attrs["y_surface"] - 1.0)
+    np.testing.assert_allclose(m.sliding_psi.values, 90.0)          # along the slope
     # S = (2 n_c - n_s) / (3 N): n_c = 2 M R (one support and one horizontal per grain)
     assert float(m.S) == pytest.approx((4 * M * R - M) / (3 * M * R))
     # mean bulk mobilisation: vertical contacts tan(alpha)/mu; horizontals in row k
@@ -230,3 +231,7 @@ def test_bad_parameters_are_refused():
         analyse_layer(ds, order=5)
     with pytest.raises(ValueError, match="unknown"):
         analyse_layer(ds, bands=3)
+    frictionless = ds.copy()
+    frictionless.attrs["mu"] = 0.0
+    with pytest.raises(ValueError, match="mu > 0"):
+        analyse_layer(frictionless)

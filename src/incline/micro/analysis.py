@@ -173,14 +173,13 @@ def _compute(net: Network, p) -> dict:
     res["n_s_bulk"] = int((sliding & bulk_c).sum())
     N = res["n_grains"]
     res["S"] = (2 * res["n_c"] - res["n_s"]) / (3 * N) if N else np.nan
-    n_mob_ends = mob[net.ci].astype(float) + mob[net.cj]
-    n_bulk_ends = bulk_g[net.ci].astype(float) + bulk_g[net.cj]
-    share = n_bulk_ends / n_mob_ends
+    share = w / (mob[net.ci].astype(float) + mob[net.cj])   # bulk share of each contact
     res["S_bulk"] = float(np.sum(share * (2.0 - sliding)) / (3 * nb)) if nb else np.nan
     res["sliding_t"] = tc[sliding]
     res["sliding_n"] = net.depth(yc[sliding])
     res["sliding_mobilisation"] = mobil[sliding]
     res["sliding_contact"] = net.index[sliding]
+    res["sliding_psi"] = angles.contact_angle(net.nx[sliding], net.ny[sliding])
 
     # contact angles (bulk contacts)
     psi = angles.contact_angle(net.nx[bulk_c], net.ny[bulk_c])
@@ -206,6 +205,7 @@ def _nan_results(p) -> dict:
     for k in ("sliding_t", "sliding_n", "sliding_mobilisation"):
         res[k] = np.zeros(0)
     res["sliding_contact"] = np.zeros(0, np.int64)
+    res["sliding_psi"] = np.zeros(0)
     res["P_psi"] = np.full(p["psi_bins"], nan)
     res["fourier_a"] = np.full(nk, nan)
     res["fourier_b"] = np.full(nk, nan)
@@ -248,6 +248,7 @@ VARIABLES = [
     ("sliding_mobilisation", "sliding", "1", "friction mobilisation of a quasi-sliding contact"),
     ("sliding_contact", "sliding", "1", "index of a quasi-sliding contact in the layer's "
                                         "contact list"),
+    ("sliding_psi", "sliding", "degree", "normal angle psi of a quasi-sliding contact"),
     ("P_psi", "psi", "degree-1", "probability density of the contact-normal angle psi of the "
                                  "bulk contacts"),
     ("fourier_a", "harmonic", "1", "cosine coefficient a_k of the Fourier fit of P(psi)"),

@@ -84,6 +84,9 @@ def network_from_layer(ds: xr.Dataset) -> Network:
     fn = ds["fn"].values.astype(float)
     ft = ds["ft"].values.astype(float)
     L = float(ds.attrs["L"])
+    if not float(ds.attrs["mu"]) > 0:
+        raise ValueError(f"mu = {ds.attrs['mu']}: the friction mobilisation |ft| / (mu fn) "
+                         "needs a friction coefficient mu > 0")
     n = x.size
     if ci.size and (ci.min() < 0 or cj.min() < 0 or ci.max() >= n or cj.max() >= n):
         raise ValueError("contact indices out of range of the grain list")
