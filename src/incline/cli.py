@@ -13,6 +13,7 @@ import sys
 # Modules that provide a ``cli.register(subparsers)``; listed explicitly.
 SUBCOMMAND_MODULES = [
     "incline.dem.cli",
+    "incline.response.cli",
     "incline.micro.cli",
 ]
 

@@ -1,0 +1,222 @@
+"""Public entry points of the response: :func:`respond` (per-load bottom profiles of one
+layer) and :func:`response_field` (the full field of one load, for pictures).
+
+Contract of the dynamic relaxation (``incline.response.dynamic``, written with the DEM)::
+
+    respond_dynamic(layer_ds, load_grains, thetas, F0, **kwargs) -> result
+
+``result[k][m]`` is the relaxed state for ``load_grains[k]`` and ``thetas[m]``: a mapping
+(or Layer-like xr.Dataset) with either
+
+* ``x``, ``y`` (grain positions after) and ``contact_i``, ``contact_j``, ``nx``, ``ny``,
+  ``fn``, ``ft`` (the contacts after, Layer meaning): the response is the coarse-grained
+  stress after minus before, each with its own geometry; or
+* ``dfn``, ``dft`` per contact of the static layer: the change of the force vector of i on
+  j projected on the static frame (n, t), as the linear solver gives it;
+
+and optionally ``diagnostics``, a mapping of numbers (``n_opened``, ``n_closed``,
+``n_slid``, ``steps``, ...), reported per (load, theta) where present.
+"""
+from __future__ import annotations
+
+import importlib
+
+import numpy as np
+
+from ..config import COARSE_GRAINING_W, F0 as DEFAULT_F0, QUASI_SLIDING_EPS
+from ..layer import surface_and_base, validate_layer
+from .coarse import Contacts, force_vectors, stress_grid, tn_components
+from .linear import REGULARISATION, LinearResponse
+from .loads import DEFAULT_N_LOADS, SURFACE_TOL, choose_load_grains
+from .profiles import (STRIP_B, T_OVER_H, bottom_strip, per_load_dataset, period_integrals,
+                       profile_points, strip_profiles)
+
+METHODS = ("linear", "dynamic")
+DYNAMIC_COUNTS = ("n_opened", "n_closed", "n_slid")
+
+
+def _dynamic_module():
+    try:
+        return importlib.import_module("incline.response.dynamic")
+    except ModuleNotFoundError as exc:
+        if exc.name not in ("incline.response.dynamic",):
+            raise
+        raise NotImplementedError(
+            "method='dynamic' needs incline.response.dynamic.respond_dynamic (the DEM "
+            "relaxation), which is not installed in this tree; use method='linear'") from exc
+
+
+def _with_frame(ds):
+    """Layer dataset with y_surface / y_base attributes (measured if absent)."""
+    if "y_surface" in ds.attrs and "y_base" in ds.attrs:
+        return ds
+    ys, yb = surface_and_base(ds["x"].values, ds["y"].values, ds["radius"].values,
+                              ds["fixed"].values, ds.attrs["L"])
+    ds = ds.copy()
+    ds.attrs.update(y_surface=ys, y_base=yb)
+    return ds
+
+
+def _linear_forces(ds, loads, thetas, F0, eps, reg):
+    lr = LinearResponse(ds, eps=eps, reg=reg)
+    ch, res = lr.point_loads(loads, thetas, F0)
+    opened, slip = lr.violations(ch)
+    fx, fy = force_vectors(ds["nx"].values, ds["ny"].values, ch["dfn"], ch["dft"])
+    G, T = res.shape
+    info = {
+        "residual": ("relative residual |K u - F| / |F| of the linear solve", "1", res),
+        "n_sliding": ("contacts treated as sliding (mobilisation >= 1 - eps)", "1",
+                      np.full((G, T), int(lr.sliding.sum()))),
+        "n_would_open": ("contacts whose normal force the response would make negative", "1", opened),
+        "n_would_slip": ("sticking contacts the response would push beyond Coulomb", "1", slip),
+    }
+    extra = {"n_sliding": int(lr.sliding.sum()), "n_removed_grains": lr.n_removed,
+             "regularisation": float(reg), "quasi_sliding_eps": float(eps)}
+    return fx, fy, ch, info, extra
+
+
+def _state_contacts(state, ys, L):
+    get = (lambda k: np.asarray(state[k].values if hasattr(state[k], "values") else state[k]))
+    c = Contacts.from_arrays(get("x"), get("y"), get("contact_i"), get("contact_j"), L, ys)
+    fx, fy = force_vectors(get("nx"), get("ny"), get("fn"), get("ft"))
+    return c, tn_components(fx, fy)
+
+
+def respond(layer_ds, thetas=(0.0, -60.0, 60.0), n_loads=DEFAULT_N_LOADS, *, method="linear",
+            seed=None, w=COARSE_GRAINING_W, F0=DEFAULT_F0, t_over_h=T_OVER_H, strip_b=STRIP_B,
+            eps=QUASI_SLIDING_EPS, reg=REGULARISATION, surface_tol=SURFACE_TOL,
+            load_grains=None, store_forces=False, **dynamic_kwargs):
+    """Per-load bottom profiles of one layer (see :mod:`.profiles` for depth and kernel).
+
+    Parameters: ``thetas`` overload angles (degrees); ``n_loads`` load points
+    (:mod:`.loads`), drawn from ``seed`` (default: the layer's seed) unless ``load_grains``
+    gives them; ``method`` ``"linear"`` (:mod:`.linear`) or ``"dynamic"`` (DEM relaxation);
+    ``w`` coarse-graining length (<d>, Goldhirsch-Goldenberg convention, std = w/sqrt(2));
+    ``F0`` overload (<m> g); ``t_over_h`` profile grid; ``strip_b`` strip thickness (<d>);
+    ``eps`` quasi-sliding threshold; ``reg`` regularisation of the linear solve;
+    ``store_forces`` keeps the per-contact force changes ``dfn``, ``dft`` (static frame).
+
+    A layer whose outcome is not ``static`` gives a dataset with no load and its outcome.
+    """
+    if method not in METHODS:
+        raise ValueError(f"method must be one of {METHODS}, got {method!r}")
+    if not F0 > 0:
+        raise ValueError(f"F0 must be positive, got {F0}")
+    validate_layer(layer_ds)
+    ds = _with_frame(layer_ds)
+    thetas = np.atleast_1d(np.asarray(thetas, float))
+    if np.any(np.abs(thetas) > 90):
+        raise ValueError(f"overload angles must lie in [-90, 90] degrees, got {thetas.tolist()}")
+    seed = int(ds.attrs.get("seed", 0) if seed is None else seed)
+    h = float(ds.attrs["h"]); L = float(ds.attrs["L"]); ys = float(ds.attrs["y_surface"])
+    strip = bottom_strip(ds, strip_b)
+    base_attrs = {
+        "method": method, "outcome": str(ds.attrs["outcome"]), "h": h, "L": L,
+        "depth": strip["depth"], "depth_n": strip["depth_n"], "strip_b": float(strip_b),
+        "strip_y_lo": strip["y_lo"], "y_surface": ys, "y_base": float(ds.attrs["y_base"]),
+        "w": float(w), "kernel": "strip",
+        "w_meaning": "Gaussian exp(-t^2/w^2)/(sqrt(pi) w) along t (std w/sqrt(2)), box of "
+                     "thickness strip_b along n on the base",
+        "t_kernel_std_over_h": float(w / np.sqrt(2.0) / h), "F0": float(F0), "load_seed": seed,
+    }
+    for k in ("prep", "alpha", "seed", "mu", "kn", "kt"):
+        if k in ds.attrs:
+            base_attrs[k] = ds.attrs[k]
+    if ds.attrs["outcome"] != "static":
+        empty = np.zeros((0, thetas.size, 3, np.size(t_over_h)))
+        out = per_load_dataset(empty, t_over_h=t_over_h, thetas=thetas,
+                               loads={"load_grain": np.zeros(0, np.int64), "load_t": np.zeros(0),
+                                      "load_depth": np.zeros(0)},
+                               info={}, attrs_=base_attrs)
+        out.attrs["n_loads"] = 0
+        return out
+    if load_grains is None:
+        loads = choose_load_grains(ds, n_loads, seed, surface_tol=surface_tol)
+    else:
+        loads = np.atleast_1d(np.asarray(load_grains, np.int64))
+    if loads.size == 0:
+        raise ValueError("no eligible load grain in the layer (no grain of the top layer "
+                         "with a contact path to the substrate)")
+    contacts = Contacts.from_layer(ds)
+    f_t0, f_n0 = tn_components(*force_vectors(ds["nx"].values, ds["ny"].values,
+                                              ds["fn"].values, ds["ft"].values))
+    G, T = loads.size, thetas.size
+    t_load = np.mod(ds["x"].values[loads], L)
+    sigma = np.empty((G, T, 3, np.size(t_over_h)))
+    sums = np.empty((2, G, T))
+    if method == "linear":
+        fx, fy, ch, info, extra = _linear_forces(ds, loads, thetas, F0, eps, reg)
+        d_t, d_n = tn_components(fx, fy)
+        for g in range(G):
+            pts = profile_points(t_load[g], t_over_h, h)
+            sigma[g] = strip_profiles(contacts, d_t[g], d_n[g], pts, strip["depth_n"],
+                                      w=w, b=strip_b)
+            sums[:, g] = period_integrals(contacts, d_t[g], d_n[g], t_load[g],
+                                          strip["depth_n"], w=w, b=strip_b)
+    else:
+        mod = _dynamic_module()
+        res = mod.respond_dynamic(ds, loads, thetas, F0, **dynamic_kwargs)
+        info_arr = {k: np.full((G, T), -1, np.int64) for k in DYNAMIC_COUNTS}
+        extra = {}
+        for g in range(G):
+            pts = profile_points(t_load[g], t_over_h, h)
+            before = strip_profiles(contacts, f_t0, f_n0, pts, strip["depth_n"], w=w, b=strip_b)
+            sb = period_integrals(contacts, f_t0, f_n0, t_load[g], strip["depth_n"], w=w, b=strip_b)
+            for m in range(T):
+                st = res[g][m]
+                if "dfn" in st:
+                    fx, fy = force_vectors(ds["nx"].values, ds["ny"].values,
+                                           np.asarray(st["dfn"]), np.asarray(st["dft"]))
+                    dt_, dn_ = tn_components(fx, fy)
+                    sigma[g, m] = strip_profiles(contacts, dt_, dn_, pts, strip["depth_n"], w=w, b=strip_b)
+                    sums[:, g, m] = period_integrals(contacts, dt_, dn_, t_load[g],
+                                                     strip["depth_n"], w=w, b=strip_b)
+                else:
+                    c1, (ft1, fn1) = _state_contacts(st, ys, L)
+                    sigma[g, m] = strip_profiles(c1, ft1, fn1, pts, strip["depth_n"], w=w, b=strip_b) - before
+                    sa = period_integrals(c1, ft1, fn1, t_load[g], strip["depth_n"], w=w, b=strip_b)
+                    sums[:, g, m] = np.asarray(sa) - np.asarray(sb)
+                for k, v in dict(st.get("diagnostics", {}) or {}).items():
+                    if k in DYNAMIC_COUNTS:
+                        info_arr[k][g, m] = int(v)
+        info = {k: (f"contacts {k[2:]} during the relaxation (-1: not reported)", "1", v)
+                for k, v in info_arr.items()}
+    info["sum_nn"] = ("integral over one period of bottom sigma_nn dt, / F0 (expected cos theta)",
+                      "1", sums[0] / F0)
+    info["sum_tn"] = ("integral over one period of bottom sigma_tn dt, / F0 (expected sin theta)",
+                      "1", sums[1] / F0)
+    loads_info = {"load_grain": loads, "load_t": t_load,
+                  "load_depth": ys - ds["y"].values[loads]}
+    base_attrs.update(extra)
+    base_attrs["n_loads"] = int(G)
+    out = per_load_dataset(sigma * h / F0, t_over_h=t_over_h, thetas=thetas, loads=loads_info,
+                           info=info, attrs_=base_attrs)
+    out["method_of_load"] = ("load", np.array([method] * G, dtype=object))
+    out["method_of_load"].attrs = {"long_name": "response method of the load", "units": "1"}
+    if store_forces and method == "linear":
+        from ..io import attrs as _attrs
+        out["dfn"] = (("load", "theta", "contact"), ch["dfn"],
+                      _attrs("force", "change of the contact force vector along the static n"))
+        out["dft"] = (("load", "theta", "contact"), ch["dft"],
+                      _attrs("force", "change of the contact force vector along the static t"))
+    return out
+
+
+def response_forces(layer_ds, load_grain, theta, *, F0=DEFAULT_F0, eps=QUASI_SLIDING_EPS,
+                    reg=REGULARISATION):
+    """(f_t, f_n) per contact of the linear response to one load (for pictures)."""
+    ds = _with_frame(layer_ds)
+    fx, fy, _, _, _ = _linear_forces(ds, [int(load_grain)], [float(theta)], F0, eps, reg)
+    return tn_components(fx[0, 0], fy[0, 0])
+
+
+def response_field(layer_ds, load_grain, theta, t=None, n=None, *, w=COARSE_GRAINING_W,
+                   F0=DEFAULT_F0, **kw):
+    """Full field ``sigma(component, n, t)`` (<m> g / <d>, 2D Gaussian kernel) of the linear
+    response to one load; default grid: the whole period and depth at 0.5 <d> spacing."""
+    ds = _with_frame(layer_ds)
+    f_t, f_n = response_forces(ds, load_grain, theta, F0=F0, **kw)
+    L = float(ds.attrs["L"]); hh = float(ds.attrs["h"])
+    t = np.arange(0.0, L, 0.5) if t is None else t
+    n = np.arange(0.0, hh + 0.25, 0.5) if n is None else n
+    return stress_grid(Contacts.from_layer(ds), f_t, f_n, t, n, w=w, h=hh)

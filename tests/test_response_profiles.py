@@ -1,0 +1,195 @@
+"""Bottom profiles: sum rules (hand-built force field, linear response), symmetry, the
+Profiles dataset, the command line, the dynamic contract."""
+import sys
+import types
+
+import numpy as np
+import pytest
+
+from incline import cli, io
+from incline.response import reduce_profiles, respond
+from incline.response.coarse import Contacts, force_vectors, tn_components
+from incline.response.profiles import bottom_strip, period_integrals, profile_points, strip_profiles
+from incline.response.synthetic import jittered_packing, triangular_stack
+
+
+def _cone_response(ds, load, theta):
+    """Hand-built response of the stack: from the top down, each grain passes the force it
+    receives (plus the load) to its two lower contacts, split exactly (2 x 2 solve)."""
+    ci = ds.contact_i.values; cj = ds.contact_j.values
+    n = np.column_stack([ds.nx.values, ds.ny.values]); t = np.column_stack([-n[:, 1], n[:, 0]])
+    N = ds.sizes["grain"]
+    incoming = np.zeros((N, 2))
+    th = np.deg2rad(theta)
+    incoming[load] = [np.sin(th), -np.cos(th)]
+    dfn = np.zeros(ci.size)
+    for g in np.argsort(-ds.y.values):
+        if ds.fixed.values[g]:
+            continue
+        below = np.flatnonzero(cj == g)
+        # force on g from its lower contacts balances what it receives
+        dfn[below] = np.linalg.solve(n[below].T, -incoming[g])
+        for c in below:
+            incoming[ci[c]] -= dfn[c] * n[c]        # reaction on the lower grain
+    return dfn, np.zeros_like(dfn)
+
+
+@pytest.mark.parametrize("theta", [0.0, -60.0, 35.0])
+def test_sum_rules_hand_built_force_field(theta):
+    ds = triangular_stack(40, 8, alpha=0.0)
+    h, L = ds.attrs["h"], ds.attrs["L"]
+    load = int(np.argmax(ds.y.values))
+    dfn, dft = _cone_response(ds, load, theta)
+    c = Contacts.from_layer(ds)
+    f_t, f_n = tn_components(*force_vectors(ds.nx.values, ds.ny.values, dfn, dft))
+    strip = bottom_strip(ds)
+    s_nn, s_tn = period_integrals(c, f_t, f_n, ds.x.values[load], strip["depth_n"], w=6.0, b=1.0)
+    # exact force balance: only round-off
+    assert s_nn == pytest.approx(np.cos(np.deg2rad(theta)), abs=1e-12)
+    assert s_tn == pytest.approx(np.sin(np.deg2rad(theta)), abs=1e-12)
+    # the profile grid over exactly one period (L / h wide): the trapezoid rule on samples
+    # L/120 apart of Gaussians of std w/sqrt(2) = 4.2 is exact to far below 1e-8
+    tau = np.linspace(-0.5 * L / h, 0.5 * L / h, 121)
+    prof = strip_profiles(c, f_t, f_n, profile_points(ds.x.values[load], tau, h), strip["depth_n"],
+                          w=6.0, b=1.0)
+    assert np.trapezoid(prof[0], tau * h) == pytest.approx(np.cos(np.deg2rad(theta)), abs=1e-8)
+    assert np.trapezoid(prof[1], tau * h) == pytest.approx(np.sin(np.deg2rad(theta)), abs=1e-8)
+
+
+@pytest.fixture(scope="module")
+def packing():
+    return jittered_packing(36, 10, seed=7, frac_sliding=0.05)
+
+
+def test_sum_rules_linear_response(packing):
+    r = respond(packing, [0.0, -60.0, 60.0], 4, seed=1)
+    th = np.deg2rad(r.theta.values)
+    # exact up to the solver residual (~1e-15) and the kernel cut-off (1e-13)
+    np.testing.assert_allclose(r.sum_nn.values, np.broadcast_to(np.cos(th), r.sum_nn.shape), atol=1e-10)
+    np.testing.assert_allclose(r.sum_tn.values, np.broadcast_to(np.sin(th), r.sum_tn.shape), atol=1e-10)
+    assert r.residual.max() < 1e-12
+    assert r.attrs["depth"] == pytest.approx(1 - 0.5 / r.attrs["h"])
+    assert (r.n_sliding > 0).all()
+
+
+def test_profiles_do_not_depend_on_F0(packing):
+    a = respond(packing, [30.0], 3, seed=2, F0=1.0)
+    b = respond(packing, [30.0], 3, seed=2, F0=0.25)
+    np.testing.assert_allclose(a.sigma.values, b.sigma.values, rtol=1e-10, atol=1e-13)
+
+
+def _mirror(ds):
+    m = ds.copy(deep=True)
+    L = ds.attrs["L"]
+    m["x"] = np.mod(L - ds.x, L)
+    m["nx"] = -ds.nx
+    m["ft"] = -ds.ft
+    return m
+
+
+def test_mirror_image_packing_gives_mirror_profiles(packing):
+    r = respond(packing, [0.0, 40.0], 4, seed=3)
+    g = r.load_grain.values
+    m = respond(_mirror(packing), [0.0, -40.0], load_grains=g)
+    s, sm = r.sigma, m.sigma
+    flip = sm.isel(t=slice(None, None, -1)).values
+    # theta -> -theta, t -> -t: nn and tt even, tn odd
+    np.testing.assert_allclose(flip[:, :, 0], s.values[:, :, 0], atol=1e-10)
+    np.testing.assert_allclose(flip[:, :, 2], s.values[:, :, 2], atol=1e-10)
+    np.testing.assert_allclose(flip[:, :, 1], -s.values[:, :, 1], atol=1e-10)
+
+
+def test_symmetric_stack_gives_symmetric_profile():
+    ds = triangular_stack(30, 10, alpha=0.0)
+    load = int(np.argmax(ds.y.values))
+    r = respond(ds, [0.0], load_grains=[load]).sigma.isel(load=0, theta=0)
+    np.testing.assert_allclose(r.sel(component="nn").values, r.sel(component="nn").values[::-1], atol=1e-10)
+    np.testing.assert_allclose(r.sel(component="tn").values, -r.sel(component="tn").values[::-1], atol=1e-10)
+    assert r.sel(component="nn").max() > 0.1
+
+
+def test_flowing_layer_gives_no_load_and_is_skipped(packing):
+    flow = packing.copy()
+    flow.attrs = dict(packing.attrs, outcome="flowing")
+    rf = respond(flow, [0.0, 60.0], 3)
+    assert rf.sizes["load"] == 0 and rf.attrs["outcome"] == "flowing"
+    r1 = respond(packing, [0.0, 60.0], 3, seed=1)
+    r2 = respond(jittered_packing(36, 10, seed=8), [0.0, 60.0], 2, seed=1)
+    p = reduce_profiles([r1, rf, r2])
+    assert p.attrs["n_layers"] == 2 and p.attrs["n_layers_flowing"] == 1 and p.attrs["n_loads"] == 5
+    allv = np.concatenate([r1.sigma.values, r2.sigma.values])
+    np.testing.assert_allclose(p.sigma.values, allv.mean(0), rtol=1e-14)
+    np.testing.assert_allclose(p.sigma_std.values, allv.std(0, ddof=1), rtol=1e-12)
+    assert p.sigma.dims == ("theta", "component", "t")
+    assert p.sigma_std.dims == ("theta", "component", "t")
+    assert list(p.component.values) == ["nn", "tn", "tt"]
+    for v in ("sigma", "sigma_std", "theta", "t", "component"):
+        assert "units" in p[v].attrs and "long_name" in p[v].attrs
+    assert p.sigma.attrs["units"] == "1" and p.theta.attrs["units"] == "degree"
+    for a in ("h", "depth", "n_loads", "n_layers"):
+        assert a in p.attrs
+    assert 0 < p.attrs["depth"] <= 1
+    with pytest.raises(ValueError, match="disagree"):
+        reduce_profiles([r1, respond(packing, [0.0, 30.0], 2)])
+    with pytest.raises(ValueError, match="no profile"):
+        reduce_profiles([rf])
+
+
+def test_cli_respond_and_profiles(tmp_path, monkeypatch, packing):
+    monkeypatch.setenv("SOURCE_DATE_EPOCH", "0")
+    lay = io.write_netcdf(packing, tmp_path / "layer.nc")
+    outs = []
+    for seed in (1, 2):
+        o = tmp_path / f"resp{seed}.nc"
+        assert cli.main(["respond", str(lay), "--theta", "0", "-60", "--loads", "3",
+                         "--seed", str(seed), "--out", str(o)]) == 0
+        outs.append(str(o))
+    back = io.read_netcdf(outs[0])
+    assert back.sigma.dims == ("load", "theta", "component", "t") and back.sizes["t"] == 121
+    for k in ("incline_version", "git_commit", "config_sha256", "created", "prep", "alpha"):
+        assert k in back.attrs
+    prof = tmp_path / "profiles.nc"
+    assert cli.main(["profiles", *outs, "--out", str(prof)]) == 0
+    p = io.read_netcdf(prof)
+    assert p.attrs["n_loads"] == 6 and p.attrs["n_layers"] == 2
+    np.testing.assert_allclose(p.theta.values, [0.0, -60.0])
+
+
+def test_dynamic_missing_is_a_clear_error(monkeypatch, packing):
+    monkeypatch.setitem(sys.modules, "incline.response.dynamic", None)
+    with pytest.raises(NotImplementedError, match="dynamic"):
+        respond(packing, [0.0], 2, method="dynamic")
+
+
+@pytest.mark.parametrize("form", ["forces", "state"])
+def test_dynamic_contract(monkeypatch, packing, form):
+    """A stand-in relaxation that returns the linear answer must give the linear profiles,
+    through either form of the contract."""
+    from incline.response.linear import LinearResponse
+    lr = LinearResponse(packing)
+
+    def respond_dynamic(ds, load_grains, thetas, F0):
+        ch, _ = lr.point_loads(load_grains, thetas, F0)
+        out = []
+        for g in range(len(load_grains)):
+            row = []
+            for m in range(len(thetas)):
+                dfn, dft = ch["dfn"][g, m], ch["dft"][g, m]
+                if form == "forces":
+                    row.append({"dfn": dfn, "dft": dft, "diagnostics": {"n_slid": 2}})
+                else:
+                    st = {k: ds[k].values for k in ("x", "y", "contact_i", "contact_j", "nx", "ny")}
+                    st.update(fn=ds.fn.values + dfn, ft=ds.ft.values + dft)
+                    row.append(st)
+            out.append(row)
+        return out
+
+    monkeypatch.setitem(sys.modules, "incline.response.dynamic",
+                        types.SimpleNamespace(respond_dynamic=respond_dynamic))
+    d = respond(packing, [0.0, 60.0], 3, method="dynamic", seed=4)
+    lin = respond(packing, [0.0, 60.0], 3, method="linear", seed=4)
+    # "state": after minus before of stresses ~ 10 <m> g / <d>, round-off ~ 1e-14 of those
+    np.testing.assert_allclose(d.sigma.values, lin.sigma.values, atol=1e-10)
+    np.testing.assert_allclose(d.sum_nn.values, lin.sum_nn.values, atol=1e-10)
+    assert d.attrs["method"] == "dynamic"
+    assert (d.n_slid.values == (2 if form == "forces" else -1)).all()
