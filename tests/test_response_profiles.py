@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from incline import cli, io
-from incline.response import reduce_profiles, respond
+from incline.response import reduce_profiles, respond, response_field
 from incline.response.coarse import Contacts, force_vectors, tn_components
 from incline.response.profiles import bottom_strip, period_integrals, profile_points, strip_profiles
 from incline.response.synthetic import jittered_packing, triangular_stack
@@ -193,3 +193,22 @@ def test_dynamic_contract(monkeypatch, packing, form):
     np.testing.assert_allclose(d.sum_nn.values, lin.sum_nn.values, atol=1e-10)
     assert d.attrs["method"] == "dynamic"
     assert (d.n_slid.values == (2 if form == "forces" else -1)).all()
+
+
+def test_full_field_and_stored_forces(packing):
+    r = respond(packing, [20.0], 2, seed=5, store_forces=True)
+    g = int(r.load_grain[0])
+    f = response_field(packing, g, 20.0, w=3.0)
+    assert f.dims == ("component", "n", "t") and list(f.component.values) == ["tt", "tn", "nt", "nn"]
+    # the stored force changes are those the field is built from
+    c = Contacts.from_layer(packing)
+    f_t, f_n = tn_components(*force_vectors(packing.nx.values, packing.ny.values,
+                                            r.dfn.values[0, 0], r.dft.values[0, 0]))
+    from incline.response.coarse import stress_at
+    pt, pn = f.t.values[::7], f.n.values[3]
+    np.testing.assert_allclose(stress_at(c, f_t, f_n, pt, pn, w=3.0)[3],
+                               f.sel(component="nn").values[3, ::7], rtol=1e-12, atol=1e-15)
+    # any line between the load and the substrate centres carries the whole load
+    s_nn, s_tn = period_integrals(c, f_t, f_n, 0.0, 0.5 * packing.attrs["h"], w=3.0, b=0.0)
+    assert s_nn == pytest.approx(np.cos(np.deg2rad(20.0)), abs=1e-10)
+    assert s_tn == pytest.approx(np.sin(np.deg2rad(20.0)), abs=1e-10)

@@ -63,7 +63,8 @@ def strip_profiles(contacts: Contacts, f_t, f_n, t_points, depth_n, *, w, b, W=N
     if W is None:
         W = weights(contacts, t_points, depth_n, w=w, kernel="strip", b=b)
     dy = dyads(contacts, f_t, f_n)[..., _IDX, :]
-    return dy @ W.T
+    lead = dy.shape[:-1]
+    return (dy.reshape(-1, dy.shape[-1]) @ W.T).reshape(lead + (W.shape[0],))
 
 
 def period_integrals(contacts: Contacts, f_t, f_n, t0, depth_n, *, w, b):
