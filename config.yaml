@@ -1,0 +1,82 @@
+# Configuration of the study. Validated at start against workflow/schemas/config.schema.yaml
+# (which documents every key, with units); missing keys of a scale get the schema's defaults.
+#
+# Choose a scale:            snakemake --cores 2 --config scale=small
+# Override any parameter:    snakemake --cores 2 --config scale=small n_grains=400 mu=0.3 \
+#                                      'alphas=[0,10,20]' 'thetas=[0,-60,60]'
+# A top-level parameter (n_grains, mu, alphas, ...) overrides the chosen scale's value; the
+# mappings (alpha_c, prepare_options, fit_options, resources) are merged key by key.
+
+scale: smoke
+
+scales:
+  # The whole pipeline, figures and report included, in a few minutes on 2 cores.
+  smoke:
+    preps: [GG, RL, AV]
+    alphas: [0, 15]
+    seeds: [0]
+    n_grains: 200
+    aspect: 0.25
+    max_time: 150
+    n_loads: 4
+    thetas: [0, -60]
+    w: 3.0
+    alpha_c:
+      preps: [GG, RL, AV]
+      alphas: [14, 20, 26]
+      seeds: [0, 1]
+      n_grains: 100
+      aspect: 0.25
+      max_time: 60
+    resources:
+      prepare: {mem_mb: 1000, runtime: 10}
+      prepare_scan: {mem_mb: 1000, runtime: 10}
+
+  # About an hour on 2 cores: enough layers and loads for visibly converged averages.
+  small:
+    preps: [GG, RL, AV]
+    alphas: [0, 5, 10, 15, 18]
+    seeds: [0, 1, 2]
+    n_grains: 900
+    aspect: 0.1667
+    max_time: 300
+    n_loads: 12
+    thetas: [0, -60, 60]
+    w: 4.0
+    alpha_c:
+      preps: [GG, RL, AV]
+      alphas: [14, 16, 18, 20, 22]
+      seeds: [0, 1, 2]
+      n_grains: 300
+      aspect: 0.1667
+      max_time: 200
+    resources:
+      prepare: {mem_mb: 2000, runtime: 30}
+      prepare_scan: {mem_mb: 1000, runtime: 20}
+
+  # The paper's scale: N = 3600, h ~ 23 <d>, alpha grids up to (and across) alpha_c,
+  # 10 layers x 13 loads = 130 loads per alpha, the theta set of the fits.
+  paper:
+    preps: [GG, RL, AV]
+    alphas:
+      GG: [0, 2, 4, 6, 8, 9, 10, 12, 14, 16, 18, 19, 20, 20.5]
+      RL: [0, 4, 8, 12, 14, 16, 17.25, 18, 20]
+      AV: [0, 4, 8, 12, 14, 16, 18, 19, 20, 20.5]
+    seeds: [0, 1, 2, 3, 4, 5, 6, 7, 8, 9]
+    n_grains: 3600
+    aspect: 0.1667
+    max_time: 400
+    n_loads: 13
+    thetas: [-60, -30, 0, 30, 60]
+    w: 6.0
+    alpha_c:
+      preps: [GG, RL, AV]
+      alphas: [18, 18.5, 19, 19.5, 20, 20.5, 21, 21.5, 22, 23]
+      seeds: [0, 1, 2, 3, 4, 5]
+      n_grains: 900
+      aspect: 0.1667
+      max_time: 400
+    resources:
+      prepare: {mem_mb: 4000, runtime: 60}
+      prepare_scan: {mem_mb: 2000, runtime: 60}
+      respond: {mem_mb: 4000, runtime: 30}

@@ -1,0 +1,218 @@
+$schema: "https://json-schema.org/draft/2020-12/schema"
+title: incline study configuration
+description: >
+  The study's configuration (config.yaml). `scale` picks one of `scales`; a parameter given at
+  the top level (for example `--config n_grains=400`) overrides that scale's value. Reduced
+  units throughout (<d> = <m> = g = 1, CONVENTIONS.md); angles in degrees.
+type: object
+additionalProperties: false
+required: [scale, scales]
+
+$defs:
+  angle_list:
+    type: array
+    minItems: 1
+    uniqueItems: true
+    items: {type: number, minimum: 0, exclusiveMaximum: 45}
+  rule_resources:
+    type: object
+    additionalProperties: false
+    properties:
+      mem_mb: {type: integer, minimum: 100, description: "memory of one job, MB"}
+      runtime: {type: integer, minimum: 1, description: "wall time of one job, minutes"}
+  params:
+    type: object
+    additionalProperties: false
+    properties:
+      preps:
+        description: preparation protocols (GG grain by grain, RL rain-like, AV avalanched)
+        type: array
+        minItems: 1
+        uniqueItems: true
+        items: {type: string, enum: [GG, RL, AV]}
+        default: [GG, RL, AV]
+      alphas:
+        description: >
+          substrate tilt angles alpha, degrees, in [0, 45): one list for every preparation, or
+          a mapping from preparation to its own list. Layers above alpha_c flow: recorded as
+          outcomes, left out of the averages and counted.
+        oneOf:
+          - $ref: "#/$defs/angle_list"
+          - type: object
+            additionalProperties: false
+            minProperties: 1
+            properties:
+              GG: {$ref: "#/$defs/angle_list"}
+              RL: {$ref: "#/$defs/angle_list"}
+              AV: {$ref: "#/$defs/angle_list"}
+        default: [0, 15]
+      seeds:
+        description: seeds of the layers of each (prep, alpha), one layer per seed
+        type: array
+        minItems: 1
+        uniqueItems: true
+        items: {type: integer, minimum: 0}
+        default: [0]
+      n_grains:
+        description: number of mobile grains N of a layer
+        type: integer
+        minimum: 20
+        default: 200
+      aspect:
+        description: aspect ratio h/L used to size the periodic box (the paper's is about 1/6)
+        type: number
+        exclusiveMinimum: 0
+        maximum: 10
+        default: 0.1667
+      mu:
+        description: Coulomb friction coefficient of the contacts
+        type: number
+        minimum: 0
+        default: 0.5
+      kn:
+        description: normal contact stiffness, <m> g / <d>
+        type: number
+        exclusiveMinimum: 0
+        default: 1000.0
+      max_time:
+        description: >
+          time limit of a preparation, sqrt(<d>/g); a layer still moving then is `flowing`
+        type: number
+        exclusiveMinimum: 0
+        default: 400.0
+      prepare_options:
+        description: >
+          further options of `incline prepare`, name -> value (for example
+          {gg_scheme: full, restitution: 0.3}); passed as --name value
+        type: object
+        default: {}
+      n_loads:
+        description: load points per layer (12-15 at the paper's scale)
+        type: integer
+        minimum: 1
+        default: 12
+      load_batch:
+        description: >
+          load points per response job; null puts all the loads of a layer in one job (the
+          linear solver factorizes once per layer, so that is the fast choice for it)
+        type: [integer, "null"]
+        minimum: 1
+        default: null
+      method:
+        description: response method, linear solve or dynamic relaxation
+        type: string
+        enum: [linear, dynamic]
+        default: linear
+      thetas:
+        description: overload angles theta from +n, degrees, in [-90, 90]
+        type: array
+        minItems: 1
+        uniqueItems: true
+        items: {type: number, minimum: -90, maximum: 90}
+        default: [0, -60, 60]
+      w:
+        description: coarse-graining length w, <d>
+        type: number
+        exclusiveMinimum: 0
+        default: 6.0
+      F0:
+        description: overload force F0, <m> g
+        type: number
+        exclusiveMinimum: 0
+        default: 1.0
+      fit_options:
+        description: further options of `incline fit`, name -> value
+        type: object
+        default: {}
+      micro_epsilon:
+        description: quasi-sliding threshold, mobilisation >= 1 - epsilon
+        type: number
+        exclusiveMinimum: 0
+        exclusiveMaximum: 1
+        default: 0.01
+      alpha_c:
+        description: >
+          the scan of alpha near the transition: layers of each preparation at a fine grid
+          of angles and several seeds; the fraction that ends static gives alpha_c and the
+          transition width
+        type: object
+        additionalProperties: false
+        properties:
+          preps:
+            type: array
+            minItems: 1
+            uniqueItems: true
+            items: {type: string, enum: [GG, RL, AV]}
+            default: [GG, RL, AV]
+          alphas: {$ref: "#/$defs/angle_list", default: [18, 20, 22]}
+          seeds:
+            type: array
+            minItems: 1
+            uniqueItems: true
+            items: {type: integer, minimum: 0}
+            default: [0, 1]
+          n_grains: {type: integer, minimum: 20, default: 100}
+          aspect: {type: number, exclusiveMinimum: 0, maximum: 10, default: 0.25}
+          max_time: {type: number, exclusiveMinimum: 0, default: 100.0}
+        default: {}
+      figures:
+        description: figure output options
+        type: object
+        additionalProperties: false
+        properties:
+          dpi: {type: integer, minimum: 50, maximum: 600, default: 150}
+        default: {}
+      resources:
+        description: >
+          per-rule resources, rule name -> {mem_mb, runtime (minutes)}; rules not listed get
+          mem_mb 1000 and runtime 10
+        type: object
+        additionalProperties: false
+        properties:
+          prepare: {$ref: "#/$defs/rule_resources"}
+          prepare_scan: {$ref: "#/$defs/rule_resources"}
+          respond: {$ref: "#/$defs/rule_resources"}
+          profiles: {$ref: "#/$defs/rule_resources"}
+          fit: {$ref: "#/$defs/rule_resources"}
+          micro: {$ref: "#/$defs/rule_resources"}
+          micro_aggregate: {$ref: "#/$defs/rule_resources"}
+          alpha_c: {$ref: "#/$defs/rule_resources"}
+          collect: {$ref: "#/$defs/rule_resources"}
+          figures: {$ref: "#/$defs/rule_resources"}
+        default: {}
+
+properties:
+  scale:
+    description: the named scale to run (a key of `scales`)
+    type: string
+    enum: [smoke, small, paper]
+    default: smoke
+  scales:
+    description: the named scales, each a full set of parameters (defaults from this schema)
+    type: object
+    additionalProperties: {$ref: "#/$defs/params"}
+    properties:
+      smoke: {$ref: "#/$defs/params"}
+      small: {$ref: "#/$defs/params"}
+      paper: {$ref: "#/$defs/params"}
+  # top-level overrides of the chosen scale's parameters (no defaults here: absent = the scale's)
+  preps: {$ref: "#/$defs/params/properties/preps"}
+  alphas: {$ref: "#/$defs/params/properties/alphas"}
+  seeds: {$ref: "#/$defs/params/properties/seeds"}
+  n_grains: {$ref: "#/$defs/params/properties/n_grains"}
+  aspect: {$ref: "#/$defs/params/properties/aspect"}
+  mu: {$ref: "#/$defs/params/properties/mu"}
+  kn: {$ref: "#/$defs/params/properties/kn"}
+  max_time: {$ref: "#/$defs/params/properties/max_time"}
+  prepare_options: {$ref: "#/$defs/params/properties/prepare_options"}
+  n_loads: {$ref: "#/$defs/params/properties/n_loads"}
+  load_batch: {$ref: "#/$defs/params/properties/load_batch"}
+  method: {$ref: "#/$defs/params/properties/method"}
+  thetas: {$ref: "#/$defs/params/properties/thetas"}
+  w: {$ref: "#/$defs/params/properties/w"}
+  F0: {$ref: "#/$defs/params/properties/F0"}
+  fit_options: {$ref: "#/$defs/params/properties/fit_options"}
+  micro_epsilon: {$ref: "#/$defs/params/properties/micro_epsilon"}
+  alpha_c: {$ref: "#/$defs/params/properties/alpha_c"}
+  figures: {$ref: "#/$defs/params/properties/figures"}
+  resources: {$ref: "#/$defs/params/properties/resources"}
