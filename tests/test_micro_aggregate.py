@@ -117,3 +117,17 @@ def test_empty_bulk_gives_nan_not_an_error():
     m = analyse_layer(ds)
     assert int(m.n_bulk) == 0 and np.isnan(float(m.Z)) and np.isnan(float(m.phi))
     assert float(m.S) == pytest.approx(2 * 4 / (3 * 4))
+
+
+def test_profile_bins_empty_in_some_layers():
+    # thin depth bins (h / 40 ~ 0.2 <d>) are empty of grain centres in some layers: the
+    # mean is over the layers where the bin holds grains, and the count says how many
+    statics = [analyse_layer(_static(s), profile_bins=40, **PARAMS) for s in (1, 2, 3)]
+    agg = aggregate(statics)
+    zp = np.stack([m.Z_profile.values for m in statics])
+    finite = np.isfinite(zp).sum(axis=0)
+    assert np.any(finite < 3)
+    np.testing.assert_array_equal(agg.Z_profile_count.values, finite)
+    with np.errstate(invalid="ignore"):
+        expected = np.nansum(zp, axis=0) / finite
+    np.testing.assert_allclose(agg.Z_profile.values, expected)

@@ -15,6 +15,8 @@ or trough of each layer. Quasi-sliding contact positions are per layer and not a
 """
 from __future__ import annotations
 
+import warnings
+
 import numpy as np
 import xarray as xr
 
@@ -100,8 +102,10 @@ def aggregate(datasets) -> xr.Dataset:
     if static:
         stack = xr.concat([d[names].astype(float) for d in static], dim="layer",
                           coords="minimal", compat="override", join="exact")
-        mean = stack.mean("layer", skipna=True)
-        std = stack.std("layer", ddof=1, skipna=True) if len(static) > 1 else mean * np.nan
+        with warnings.catch_warnings():     # all-NaN bins (an empty depth bin) stay NaN
+            warnings.simplefilter("ignore", RuntimeWarning)
+            mean = stack.mean("layer", skipna=True)
+            std = stack.std("layer", ddof=1, skipna=True) if len(static) > 1 else mean * np.nan
         count = stack.notnull().sum("layer")
     else:                                   # only flowing layers: the shape, no values
         mean = template[names].astype(float) * np.nan
@@ -111,13 +115,10 @@ def aggregate(datasets) -> xr.Dataset:
         da = template[v]
         out[v] = (da.dims, mean[v].values, dict(da.attrs, ancillary_variables=f"{v}_std {v}_count"))
         out[f"{v}_std"] = (da.dims, std[v].values,
-                           attrs(da.attrs.get("units", "1"), f"standard deviation over layers of: "
-                                 f"{da.attrs.get('long_name', v)}"))
+                           dict(da.attrs, long_name="standard deviation over layers of: "
+                                f"{da.attrs.get('long_name', v)}"))
         out[f"{v}_count"] = (da.dims, count[v].values.astype(np.int64),
                              attrs("1", f"number of layers with a finite value of {v}"))
-        for key in ("reduced_units",):
-            if key in da.attrs:
-                out[f"{v}_std"].attrs[key] = da.attrs[key]
     for v in _COPIED:
         out[v] = template[v]
     out = out.assign_coords({c: template[c] for c in template.coords if c != "sliding"})
