@@ -4,6 +4,8 @@ layer) and :func:`response_field` (the full field of one load, for pictures).
 Contract of the dynamic relaxation (``incline.response.dynamic``, written with the DEM)::
 
     respond_dynamic(layer_ds, load_grains, thetas, F0, **kwargs) -> result
+        (load_grains: grain indices; thetas: degrees; the force on load_grains[k] is
+         F0 (sin theta, -cos theta) in the simulation frame, applied at its centre)
 
 ``result[k][m]`` is the relaxed state for ``load_grains[k]`` and ``thetas[m]``: a mapping
 (or Layer-like xr.Dataset) with either
@@ -117,7 +119,8 @@ def respond(layer_ds, thetas=(0.0, -60.0, 60.0), n_loads=DEFAULT_N_LOADS, *, met
         "w": float(w), "kernel": "strip",
         "w_meaning": "Gaussian exp(-t^2/w^2)/(sqrt(pi) w) along t (std w/sqrt(2)), box of "
                      "thickness strip_b along n on the base",
-        "t_kernel_std_over_h": float(w / np.sqrt(2.0) / h), "F0": float(F0), "load_seed": seed,
+        "t_kernel_std_over_h": float(w / np.sqrt(2.0) / h), "w_F": float(w / np.sqrt(2.0) / h),
+        "F0": float(F0), "load_seed": seed,
     }
     for k in ("prep", "alpha", "seed", "mu", "kn", "kt"):
         if k in ds.attrs:

@@ -13,8 +13,9 @@ is higher), with the Gaussian of coarse-graining length w along t (kernel ``"str
 
 (about 0.978 for h = 23 <d>): the ``depth`` attribute, to be passed as is to the elastic
 comparison (``incline.elastic.response_profiles(..., depth=depth)``), together with the
-smoothing along t: a Gaussian of standard deviation ``w / sqrt(2)`` (attribute
-``t_kernel_std_over_h``, units of h). Every line inside the strip lies between the
+smoothing along t: a Gaussian of standard deviation ``w / sqrt(2)`` (attributes
+``t_kernel_std_over_h`` and ``w_F``, units of h: the ``w_F`` of the elastic model, whose
+load spectrum ``exp(-w_F^2 q^2 / 2)`` is that of a Gaussian of standard deviation w_F). Every line inside the strip lies between the
 substrate centres and the load, so the t-integral of ``sigma_nn`` over one period is the
 force transmitted to the substrate, ``F0 cos(theta)`` at equilibrium, and that of
 ``sigma_tn`` is ``F0 sin(theta)``, exactly for the linear response.
@@ -169,10 +170,10 @@ def reduce_profiles(dsets) -> xr.Dataset:
         "n_layers_without_loads": int(n_empty),
         "layer_seeds": [int(d.attrs.get("seed", -1)) for d in use],
     })
-    for k in ("prep", "alpha", "method", "w", "w_meaning", "kernel", "strip_b", "F0",
-              "t_kernel_std_over_h"):
+    for k in ("prep", "alpha", "method", "w", "w_meaning", "kernel", "strip_b", "F0"):
         if k in ref.attrs:
             out.attrs[k] = ref.attrs[k]
-    if "t_kernel_std_over_h" in out.attrs:
-        out.attrs["t_kernel_std_over_h"] = float(np.mean([d.attrs["t_kernel_std_over_h"] for d in use]))
+    for k in ("t_kernel_std_over_h", "w_F"):
+        if all(k in d.attrs for d in use):
+            out.attrs[k] = float(np.mean([d.attrs[k] for d in use]))
     return out
