@@ -13,6 +13,9 @@ def test_psi_convention():
     psi = angles.contact_angle(nx, ny)
     np.testing.assert_allclose(psi, [0.0, 0.0, 90.0, 90.0, 45.0, 45.0, 135.0], atol=1e-12)
     assert np.all((psi >= 0) & (psi < 180))
+    # gravity g (sin alpha, -cos alpha) points at psi = alpha
+    a = np.radians(17.0)
+    assert angles.contact_angle(np.sin(a), -np.cos(a)) == pytest.approx(17.0)
 
 
 def test_histogram_bins_centred_on_axes():

@@ -67,8 +67,10 @@ def _check_parameters(p: dict) -> dict:
         if int(out[k]) != out[k] or out[k] < 1:
             raise ValueError(f"{k} must be a positive integer, got {out[k]}")
         out[k] = int(out[k])
-    angles.harmonics(int(out["order"]))
+    if int(out["order"]) != out["order"]:
+        raise ValueError(f"Fourier order must be an even integer >= 2, got {out['order']}")
     out["order"] = int(out["order"])
+    angles.harmonics(out["order"])
     if out["own_weight_tol"] < 0:
         raise ValueError("own_weight_tol must be >= 0")
     return out
