@@ -13,6 +13,8 @@ import sys
 # Modules that provide a ``cli.register(subparsers)``; listed explicitly.
 SUBCOMMAND_MODULES = [
     "incline.dem.cli",
+    "incline.elastic.cli",
+    "incline.prepare.cli",
     "incline.response.cli",
     "incline.micro.cli",
 ]

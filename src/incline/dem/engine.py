@@ -22,6 +22,7 @@ import logging
 import math
 import time as _time
 
+import numba
 import numpy as np
 
 from .. import config as C
@@ -30,6 +31,7 @@ from .params import ContactModel
 
 log = logging.getLogger("incline.dem")
 
+SERIAL_BELOW = 2000  # grains: smaller systems run on one thread (parallel start-up dominates)
 GAMMA_RELAX = 2.0   # 1 / sqrt(<d>/g), global damping rate used for relaxation
 DEFAULT_SKIN = 0.25  # <d>
 
@@ -192,8 +194,20 @@ class Simulation:
             _held: int = 0):
         """Advance up to nsteps steps; returns (status, consecutive static checks).
 
-        status is "done" or, with a criterion, "static" as soon as it holds.
+        status is "done" or, with a criterion, "static" as soon as it holds. Systems of
+        fewer than SERIAL_BELOW grains run on one thread (results do not depend on the
+        number of threads: every force sum has a fixed order).
         """
+        if self.n < SERIAL_BELOW and numba.get_num_threads() > 1:
+            nt = numba.get_num_threads()
+            numba.set_num_threads(1)
+            try:
+                return self._run(nsteps, gamma, criterion, _held)
+            finally:
+                numba.set_num_threads(nt)
+        return self._run(nsteps, gamma, criterion, _held)
+
+    def _run(self, nsteps, gamma, criterion, _held):
         m = self.model
         gx, gy = self.gravity
         out = np.zeros(4)

@@ -1,0 +1,50 @@
+"""Prepare one layer: run a protocol and return (or write) its Layer dataset."""
+from __future__ import annotations
+
+import dataclasses
+import logging
+import time as _time
+
+import numpy as np
+
+from ..dem.state import layer_dataset
+from ..io import attrs, write_netcdf
+from .measure import layer_measures
+from .protocols import PROTOCOLS, PrepareConfig
+
+log = logging.getLogger("incline.prepare")
+
+
+def prepare_layer(cfg: PrepareConfig):
+    """Run the protocol of ``cfg`` (validated first) and return the Layer dataset.
+
+    Attributes added to the Layer dataset: the measured h, phi_bulk, phi_layer, Z_bulk,
+    outcome, every PrepareConfig field (prefixed ``prep_``), the protocol's own figures
+    (``info_*``: e.g. AV flow travel in system lengths), the simulated time and wall time.
+    """
+    cfg.validate()
+    rng = np.random.default_rng(cfg.seed)
+    t0 = _time.perf_counter()
+    sim, outcome, info = PROTOCOLS[cfg.prep](cfg, rng)
+    wall = _time.perf_counter() - t0
+    c = sim.contacts()
+    meas = layer_measures(sim.x, sim.y, sim.radius, sim.fixed, sim.L, c["i"], c["j"])
+    extra = {f"prep_{k}": v for k, v in dataclasses.asdict(cfg).items()}
+    extra.update({f"info_{k}": float(v) for k, v in info.items()})
+    extra.update(phi_bulk=meas["phi_bulk"], phi_layer=meas["phi_layer"], Z_bulk=meas["Z_bulk"],
+                 sim_time=float(sim.time), wall_time=float(wall), n_grains=int(cfg.n_grains))
+    ds = layer_dataset(sim, prep=cfg.prep, seed=cfg.seed, outcome=outcome, **extra)
+    if hasattr(sim, "gg_drops"):
+        ds["gg_drop_x"] = ("drop", sim.gg_drops[:, 0], attrs("length", "x of each GG drop, in order"))
+        ds["gg_drop_y"] = ("drop", sim.gg_drops[:, 1], attrs("length", "y of each GG drop, in order"))
+    log.info("%s alpha=%g seed=%d: %s, h=%.2f phi_bulk=%.3f Z_bulk=%.2f, %.1f s wall",
+             cfg.prep, cfg.alpha, cfg.seed, outcome, ds.attrs["h"], meas["phi_bulk"],
+             meas["Z_bulk"], wall)
+    return ds
+
+
+def prepare_to_file(cfg: PrepareConfig, out, config=None):
+    ds = prepare_layer(cfg)
+    # wall_time differs between runs: keep it out of the bit-compared data (attribute only)
+    return write_netcdf(ds, out, config=config or dataclasses.asdict(cfg), prep=cfg.prep,
+                        alpha=float(cfg.alpha), seed=int(cfg.seed))

@@ -1,0 +1,377 @@
+"""The three preparation protocols GG, RL, AV on a rough substrate inclined at alpha.
+
+Simulation frame and reduced units of CONVENTIONS.md. Every protocol ends with the DEM's
+static criterion (``incline.dem.engine.StaticCriterion``) or, at its time limit, with
+outcome ``flowing``. Common to all:
+
+* Box: period L = sqrt(N a / (phi_guess * aspect)) with a = pi/4 <d^2> the mean grain area,
+  aspect = h/L (default 1/6, the paper's) and phi_guess = 0.82 used **only to size the
+  box**; h and phi are then measured, not imposed.
+* Substrate: a row of fixed, size-distributed discs (``incline.dem.grains.substrate``).
+* Final relaxation ("quench"): once the protocol's own dynamics have brought the kinetic
+  energy per grain below ``ke_switch`` (default 1e-3 <m> g <d>), a global viscous damping
+  -gamma m v, -gamma I w (gamma = ``gamma_relax``, default 2 / sqrt(<d>/g)) is switched on
+  to kill the slowly decaying collective "breathing" mode; a layer still flowing never
+  gets below ke_switch and so is never quenched. The total simulated time of a protocol's
+  settling stage is capped by ``max_time``; beyond it the outcome is ``flowing``.
+
+RL, rain-like: all N grains start at rest on a regular lattice of pitch ``rl_pitch``
+(> the largest diameter: no contacts) above the substrate; gravity acts from t = 0.
+
+AV, avalanched: an RL-like start at the steep angle ``av_flow_alpha`` (default 30 deg,
+above alpha_c); the flow runs until the grains' mean displacement along x reaches
+``av_flow_lengths`` system lengths (default 3) and at least ``av_min_flow_time``; then
+alpha is set abruptly to the target angle and the kinetic energy of the whole system is
+reduced by the global viscous damping (gamma_relax) applied from the tilt on, until static
+or max_time.
+
+GG, grain by grain: grains are added one after the other, at rest, at a uniformly random
+x, placed just above (gap ``gg_gap``) the highest grain or substrate disc under them.
+Between drops only the grains near the new one are relaxed (the fast scheme): grains
+within ``gg_active_radius`` of the dropped grain move, those in a further shell of
+``gg_shell`` are held fixed for the time of the drop, the rest is left out; the region
+follows the new grain if it rolls away. The relaxation criterion between drops is the
+static criterion with ``gg_force_tol`` (1e-2) held for ``gg_hold_time`` (0.2), under
+global damping ``gg_gamma`` (5). After the last drop the whole layer relaxes to the full
+static criterion. ``gg_scheme="full"`` relaxes the whole layer after every drop instead
+(the slow reference; tests compare the two).
+"""
+from __future__ import annotations
+
+import dataclasses
+import logging
+import math
+import time as _time
+
+import numpy as np
+
+from .. import config as C
+from ..dem import grains as G
+from ..dem.engine import GAMMA_RELAX, Simulation, StaticCriterion
+from ..dem.params import ContactModel
+
+log = logging.getLogger("incline.prepare")
+
+PREPS = ("GG", "RL", "AV")
+MIN_THICKNESS = 4.0   # <d>: thinner layers are refused
+
+
+@dataclasses.dataclass
+class PrepareConfig:
+    prep: str = "RL"
+    alpha: float = 0.0
+    n_grains: int = 3600
+    seed: int = 0
+    aspect: float = 1.0 / 6.0
+    phi_guess: float = 0.82
+    size_dist: str = "uniform"
+    d_min: float = C.DEFAULT_D_MIN
+    d_max: float = C.DEFAULT_D_MAX
+    kn: float = C.DEFAULT_KN
+    kt_over_kn: float = C.DEFAULT_KT_OVER_KN
+    mu: float = C.DEFAULT_MU
+    restitution: float = C.DEFAULT_RESTITUTION
+    dt_over_tc: float = C.DEFAULT_DT_OVER_TC
+    force_tol: float = C.STATIC_FORCE_TOL
+    ke_tol: float = C.STATIC_KE_TOL
+    hold_time: float = C.STATIC_HOLD_TIME
+    gamma_relax: float = GAMMA_RELAX
+    ke_switch: float = 1e-3
+    max_time: float = 400.0
+    rl_pitch: float = 1.25
+    rl_y0: float = 1.5
+    av_flow_alpha: float = 30.0
+    av_flow_lengths: float = 3.0
+    av_min_flow_time: float = 20.0
+    av_max_flow_time: float = 2000.0
+    gg_gap: float = 0.01
+    gg_active_radius: float = 4.0
+    gg_shell: float = 2.5
+    gg_force_tol: float = 1e-2
+    gg_gamma: float = 5.0
+    gg_hold_time: float = 0.2
+    gg_max_drop_time: float = 50.0
+    gg_scheme: str = "local"
+
+    def validate(self):
+        """One clear error naming the field and its allowed range, before any simulation."""
+        def bad(field, val, rng):
+            raise ValueError(f"prepare: {field} = {val!r} is outside the allowed range {rng}")
+        if self.prep not in PREPS:
+            bad("prep", self.prep, f"one of {PREPS}")
+        if not (0.0 <= self.alpha < 45.0):
+            bad("alpha", self.alpha, "[0, 45) degrees")
+        if not (isinstance(self.n_grains, (int, np.integer)) and self.n_grains >= 1):
+            bad("n_grains", self.n_grains, "integers >= 1")
+        if not (0.01 <= self.aspect <= 10):
+            bad("aspect", self.aspect, "[0.01, 10] (h/L)")
+        if not (0.3 <= self.phi_guess <= 0.9):
+            bad("phi_guess", self.phi_guess, "[0.3, 0.9]")
+        if not (self.av_flow_alpha > 0 and self.av_flow_alpha < 60):
+            bad("av_flow_alpha", self.av_flow_alpha, "(0, 60) degrees")
+        if self.gg_scheme not in ("local", "full"):
+            bad("gg_scheme", self.gg_scheme, "'local' or 'full'")
+        for f in ("max_time", "gamma_relax", "ke_switch", "rl_pitch", "av_flow_lengths",
+                  "gg_gap", "gg_active_radius", "gg_shell", "gg_force_tol", "gg_hold_time",
+                  "gg_gamma"):
+            v = getattr(self, f)
+            if not (v > 0 and math.isfinite(v)):
+                bad(f, v, "> 0")
+        if self.rl_pitch <= self.d_max:
+            bad("rl_pitch", self.rl_pitch, f"> d_max = {self.d_max} (grains must not touch)")
+        G.check_distribution(self.size_dist, self.d_min, self.d_max)
+        self.model()  # validates the contact inputs
+        StaticCriterion(self.force_tol, self.ke_tol, self.hold_time)
+        h_est = self.aspect * self.period()
+        if h_est < MIN_THICKNESS:
+            raise ValueError(
+                f"prepare: n_grains = {self.n_grains} with aspect = {self.aspect:.3g} gives a layer "
+                f"about {h_est:.2f} <d> thick; it must be at least {MIN_THICKNESS} <d> "
+                f"(n_grains >= {math.ceil(self.min_grains())} at this aspect)")
+
+    def model(self) -> ContactModel:
+        return ContactModel(kn=self.kn, kt_over_kn=self.kt_over_kn, mu=self.mu,
+                            restitution=self.restitution, dt_over_tc=self.dt_over_tc)
+
+    def grain_area(self) -> float:
+        return math.pi / 4.0 * G.second_moment(self.size_dist, self.d_min, self.d_max)
+
+    def period(self) -> float:
+        return round(math.sqrt(self.n_grains * self.grain_area() / (self.phi_guess * self.aspect)), 2)
+
+    def min_grains(self) -> float:
+        # h_est = aspect * L >= MIN  <=>  N >= MIN^2 phi / (aspect a)
+        return MIN_THICKNESS ** 2 * self.phi_guess / (self.aspect * self.grain_area())
+
+    def criterion(self) -> StaticCriterion:
+        return StaticCriterion(self.force_tol, self.ke_tol, self.hold_time)
+
+
+# --------------------------------------------------------------------------- helpers
+def _substrate_and_sizes(cfg: PrepareConfig, rng):
+    L = cfg.period()
+    xs, ys, rs, ms = G.substrate(rng, L, cfg.size_dist, cfg.d_min, cfg.d_max)
+    d = G.draw_diameters(rng, cfg.n_grains, cfg.size_dist, cfg.d_min, cfg.d_max)
+    return L, (xs, ys, rs, ms), d
+
+
+def _lattice(n, L, pitch, y0):
+    ncol = max(1, int(L / pitch))
+    k = np.arange(n)
+    return (k % ncol + 0.5) * (L / ncol), y0 + (k // ncol) * pitch
+
+
+def _settle(sim: Simulation, cfg: PrepareConfig, t_budget: float, gamma_from_start: bool,
+            label: str):
+    """Let the protocol's dynamics run until KE/grain < ke_switch (unless gamma_from_start),
+    then quench with global damping until static. Returns outcome and timings."""
+    crit = cfg.criterion()
+    t0 = sim.time
+    info = {}
+    if not gamma_from_start:
+        chunk = 2000
+        last = _time.monotonic()
+        nmob = max(1, int(np.sum(sim.fixed == 0)))
+        while sim.time - t0 < t_budget - 0.5 * sim.dt:
+            sim.run(min(chunk, int(round((t_budget - (sim.time - t0)) / sim.dt))))
+            ke = sim.kinetic_energy() / nmob
+            if _time.monotonic() - last > 5.0:
+                log.info("%s: step %d  t %.1f  KE/grain %.3g", label, sim.step, sim.time, ke)
+                last = _time.monotonic()
+            if ke < cfg.ke_switch:
+                break
+        info["t_switch"] = sim.time - t0
+    remaining = t_budget - (sim.time - t0)
+    outcome = "flowing"
+    if remaining > 0:
+        outcome = sim.run_to_static(remaining, gamma=cfg.gamma_relax, criterion=crit, label=label)
+    info["t_settle"] = sim.time - t0
+    return outcome, info
+
+
+def _mobile_disp(sim, x0):
+    return float(np.mean((sim.unwrapped_x() - x0)[sim.fixed == 0]))
+
+
+# --------------------------------------------------------------------------- protocols
+def prepare_rl(cfg: PrepareConfig, rng):
+    L, (xs, ys, rs, ms), d = _substrate_and_sizes(cfg, rng)
+    x, y = _lattice(cfg.n_grains, L, cfg.rl_pitch, float(np.max(ys + rs)) + cfg.rl_y0)
+    sim = Simulation(np.r_[xs, x], np.r_[ys, y], np.r_[rs, d / 2],
+                     np.r_[ms, G.masses(d, cfg.size_dist, cfg.d_min, cfg.d_max)],
+                     np.r_[np.ones(len(xs)), np.zeros(cfg.n_grains)], L, cfg.model(), cfg.alpha)
+    x0 = sim.unwrapped_x()
+    outcome, info = _settle(sim, cfg, cfg.max_time, False, "RL")
+    info["mean_travel_L"] = _mobile_disp(sim, x0) / L
+    return sim, outcome, info
+
+
+def prepare_av(cfg: PrepareConfig, rng):
+    L, (xs, ys, rs, ms), d = _substrate_and_sizes(cfg, rng)
+    x, y = _lattice(cfg.n_grains, L, cfg.rl_pitch, float(np.max(ys + rs)) + cfg.rl_y0)
+    sim = Simulation(np.r_[xs, x], np.r_[ys, y], np.r_[rs, d / 2],
+                     np.r_[ms, G.masses(d, cfg.size_dist, cfg.d_min, cfg.d_max)],
+                     np.r_[np.ones(len(xs)), np.zeros(cfg.n_grains)], L, cfg.model(),
+                     cfg.av_flow_alpha)
+    x0 = sim.unwrapped_x()
+    last = _time.monotonic()
+    while True:
+        sim.run(2000)
+        travel = _mobile_disp(sim, x0) / L
+        if _time.monotonic() - last > 5.0:
+            log.info("AV flow: t %.1f  mean travel %.2f L  KE/grain %.3g", sim.time, travel,
+                     sim.kinetic_energy() / cfg.n_grains)
+            last = _time.monotonic()
+        if travel >= cfg.av_flow_lengths and sim.time >= cfg.av_min_flow_time:
+            break
+        if sim.time > cfg.av_max_flow_time:
+            raise RuntimeError(
+                f"AV: the flow at {cfg.av_flow_alpha} deg travelled only {travel:.2f} L in "
+                f"{sim.time:.0f} time units; raise av_flow_alpha (it must exceed alpha_c)")
+    info = {"flow_time": sim.time, "flow_travel_L": travel,
+            "flow_ke_per_grain": sim.kinetic_energy() / cfg.n_grains}
+    sim.set_alpha(cfg.alpha)
+    outcome, inf2 = _settle(sim, cfg, cfg.max_time, True, "AV")
+    info.update(inf2)
+    info["mean_travel_L"] = _mobile_disp(sim, x0) / L
+    return sim, outcome, info
+
+
+def _drop_height(xn, rn, x, y, r, L):
+    dx = x - xn
+    dx -= L * np.rint(dx / L)
+    close = np.abs(dx) < r + rn
+    if not close.any():
+        return rn
+    return float(np.max(y[close] + np.sqrt((r[close] + rn) ** 2 - dx[close] ** 2)))
+
+
+class _GrainStore:
+    """Global arrays of the GG layer being built, with the tangential springs as a dict."""
+
+    def __init__(self, xs, ys, rs, ms, n_total):
+        n0 = len(xs)
+        cap = n0 + n_total
+        self.x = np.zeros(cap); self.y = np.zeros(cap); self.r = np.zeros(cap); self.m = np.zeros(cap)
+        self.vx = np.zeros(cap); self.vy = np.zeros(cap); self.w = np.zeros(cap)
+        self.img = np.zeros(cap, np.int64)
+        self.fixed = np.zeros(cap, np.uint8)
+        self.x[:n0], self.y[:n0], self.r[:n0], self.m[:n0] = xs, ys, rs, ms
+        self.fixed[:n0] = 1
+        self.n = n0
+        self.springs: dict[tuple[int, int], float] = {}
+
+    def add(self, x, y, r, m):
+        k = self.n
+        self.x[k], self.y[k], self.r[k], self.m[k] = x, y, r, m
+        self.vx[k] = self.vy[k] = self.w[k] = 0.0
+        self.n += 1
+        return k
+
+    def simulation(self, idx, hold, model, alpha, L):
+        """Simulation of grains idx (global indices, sorted); those in ``hold`` fixed."""
+        fixed = self.fixed[idx].copy()
+        fixed[hold] = 1
+        sim = Simulation(self.x[idx], self.y[idx], self.r[idx], self.m[idx], fixed, L, model, alpha,
+                         self.vx[idx], self.vy[idx], self.w[idx], y_lo=-5.0,
+                         y_hi=float(np.max(self.y[idx])) + 100.0)
+        sim.img[:] = self.img[idx]
+        loc = {int(g): k for k, g in enumerate(idx)}
+        si, sj, sx = [], [], []
+        for (a, b), v in self.springs.items():
+            if a in loc and b in loc:
+                si.append(loc[a]); sj.append(loc[b]); sx.append(v)
+        if si:
+            si = np.array(si); sj = np.array(sj); sx = np.array(sx)
+            o = np.lexsort((sj, si))
+            from ..dem._kernels import carry_history
+            sim.xi = carry_history(si[o], sj[o], sx[o], sim.pi, sim.pj)
+            sim._compute_forces(update_history=False)
+        return sim
+
+    def write_back(self, sim, idx, movable):
+        """Copy the moved grains and the springs touching them back into the store."""
+        mv = idx[movable]
+        self.x[mv] = sim.x[movable]; self.y[mv] = sim.y[movable]
+        self.vx[mv] = sim.vx[movable]; self.vy[mv] = sim.vy[movable]; self.w[mv] = sim.w[movable]
+        self.img[mv] = sim.img[movable]
+        mvset = set(int(g) for g in mv)
+        for key in [k for k in self.springs if k[0] in mvset or k[1] in mvset]:
+            del self.springs[key]
+        for a, b, v in zip(sim.pi, sim.pj, sim.xi):
+            if v != 0.0 and (movable[a] or movable[b]):
+                ga, gb = int(idx[a]), int(idx[b])
+                self.springs[(min(ga, gb), max(ga, gb))] = float(v)
+
+
+def prepare_gg(cfg: PrepareConfig, rng):
+    L, (xs, ys, rs, ms), d = _substrate_and_sizes(cfg, rng)
+    mass = G.masses(d, cfg.size_dist, cfg.d_min, cfg.d_max)
+    xdrop = rng.uniform(0.0, L, cfg.n_grains)
+    store = _GrainStore(xs, ys, rs, ms, cfg.n_grains)
+    model = cfg.model()
+    drop_crit = StaticCriterion(cfg.gg_force_tol, 1e-6, cfg.gg_hold_time, check_every=10)
+    stats = {"drop_steps": [], "drop_regions": 0, "drop_unsettled": 0}
+    drops = []
+    last = _time.monotonic()
+    t_sim = 0.0
+    for k in range(cfg.n_grains):
+        rn = 0.5 * d[k]
+        yn = _drop_height(xdrop[k], rn, store.x[:store.n], store.y[:store.n], store.r[:store.n], L) + cfg.gg_gap
+        g = store.add(xdrop[k], yn, rn, mass[k])
+        drops.append((xdrop[k], yn))
+        steps = 0
+        settled = False
+        t_drop = 0.0
+        while not settled and t_drop < cfg.gg_max_drop_time:
+            n = store.n
+            if cfg.gg_scheme == "full":
+                idx = np.arange(n)
+                hold = np.zeros(n, bool)
+            else:
+                dx = store.x[:n] - store.x[g]
+                dx -= L * np.rint(dx / L)
+                dist = np.hypot(dx, store.y[:n] - store.y[g])
+                idx = np.flatnonzero(dist < cfg.gg_active_radius + cfg.gg_shell)
+                hold = dist[idx] >= cfg.gg_active_radius
+            sim = store.simulation(idx, hold, model, cfg.alpha, L)
+            movable = sim.fixed == 0
+            lg = int(np.searchsorted(idx, g))
+            x_start, y_start = sim.x[lg], sim.y[lg]
+            stats["drop_regions"] += 1
+            # relax in chunks; leave the region when the new grain has moved too far in it
+            while True:
+                status, _ = sim.run(1000, gamma=cfg.gg_gamma, criterion=drop_crit)
+                ddx = sim.x[lg] - x_start
+                ddx -= L * np.rint(ddx / L)
+                moved = math.hypot(ddx, sim.y[lg] - y_start)
+                if status == "static":
+                    settled = True
+                    break
+                if cfg.gg_scheme == "local" and moved > 0.5 * cfg.gg_active_radius:
+                    break
+                if t_drop + sim.time > cfg.gg_max_drop_time:
+                    break
+            t_drop += sim.time
+            steps += sim.step
+            store.write_back(sim, idx, movable)
+        t_sim += t_drop
+        if not settled:
+            stats["drop_unsettled"] += 1
+        stats["drop_steps"].append(steps)
+        if _time.monotonic() - last > 5.0:
+            log.info("GG: %d / %d grains dropped, simulated time %.1f", k + 1, cfg.n_grains, t_sim)
+            last = _time.monotonic()
+    idx = np.arange(store.n)
+    sim = store.simulation(idx, np.zeros(store.n, bool), model, cfg.alpha, L)
+    outcome = sim.run_to_static(cfg.max_time, gamma=cfg.gamma_relax, criterion=cfg.criterion(),
+                                label="GG final")
+    ds = np.asarray(stats["drop_steps"], float)
+    info = {"drop_sim_time": t_sim, "drop_steps_mean": float(ds.mean()), "drop_steps_max": float(ds.max()),
+            "drop_regions": stats["drop_regions"], "drops_unsettled": stats["drop_unsettled"],
+            "t_settle": sim.time}
+    sim.gg_drops = np.asarray(drops)
+    return sim, outcome, info
+
+
+PROTOCOLS = {"GG": prepare_gg, "RL": prepare_rl, "AV": prepare_av}

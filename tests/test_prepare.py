@@ -1,0 +1,108 @@
+"""Preparation protocols on small systems (issue 4)."""
+import numpy as np
+import pytest
+
+from incline.cli import main
+from incline.dem.state import simulation_from_layer
+from incline.io import read_netcdf
+from incline.prepare import PrepareConfig, prepare_layer
+from incline.prepare.alpha_c import critical_angle, static_fraction
+
+N = 120
+
+
+def _check_static(ds):
+    assert ds.attrs["outcome"] == "static"
+    sim = simulation_from_layer(ds)
+    mob = sim.fixed == 0
+    fx, fy, tq = sim.pair_force_check()
+    gx, gy = sim.gravity
+    wgt = sim.mass[mob]
+    tol = ds.attrs["prep_force_tol"]
+    assert np.max(np.hypot(fx[mob] + wgt * gx, fy[mob] + wgt * gy) / wgt) < tol
+    assert np.max(np.abs(tq[mob]) / (wgt * sim.radius[mob])) < tol
+    assert np.all(np.abs(ds.ft.values) <= ds.attrs["mu"] * ds.fn.values * (1 + 1e-9))
+    assert 0.7 < ds.attrs["phi_bulk"] < 0.9 or not np.isfinite(ds.attrs["phi_bulk"])
+    assert ds.attrs["h"] > 4
+
+
+@pytest.mark.parametrize("prep", ["RL", "AV", "GG"])
+@pytest.mark.parametrize("alpha", [0.0, 10.0])
+def test_protocol_reaches_a_balanced_static_layer(prep, alpha):
+    ds = prepare_layer(PrepareConfig(prep=prep, alpha=alpha, n_grains=N, seed=1))
+    _check_static(ds)
+    assert ds.attrs["alpha"] == alpha
+
+
+def test_same_seed_same_layer_and_other_seed_differs():
+    a = prepare_layer(PrepareConfig(prep="RL", alpha=5.0, n_grains=N, seed=3))
+    b = prepare_layer(PrepareConfig(prep="RL", alpha=5.0, n_grains=N, seed=3))
+    c = prepare_layer(PrepareConfig(prep="RL", alpha=5.0, n_grains=N, seed=4))
+    for v in ("x", "y", "fn", "ft"):
+        np.testing.assert_array_equal(a[v].values, b[v].values)
+    assert not np.array_equal(a["x"].values, c["x"].values)
+
+
+def test_supercritical_angle_ends_flowing():
+    ds = prepare_layer(PrepareConfig(prep="RL", alpha=35.0, n_grains=N, seed=1, max_time=60.0))
+    assert ds.attrs["outcome"] == "flowing"
+    assert ds.attrs["sim_time"] == pytest.approx(60.0, abs=0.1)
+
+
+def test_av_layer_has_flowed_several_lengths():
+    ds = prepare_layer(PrepareConfig(prep="AV", alpha=5.0, n_grains=N, seed=2))
+    assert ds.attrs["info_flow_travel_L"] >= 3.0
+    assert ds.attrs["info_mean_travel_L"] >= 3.0
+
+
+def test_gg_grains_dropped_in_order_at_random_positions():
+    cfg = PrepareConfig(prep="GG", alpha=0.0, n_grains=N, seed=5)
+    ds = prepare_layer(cfg)
+    rng = np.random.default_rng(5)
+    from incline.prepare.protocols import _substrate_and_sizes
+    L, _, _ = _substrate_and_sizes(cfg, rng)
+    xdrop = rng.uniform(0.0, L, N)
+    np.testing.assert_array_equal(ds.gg_drop_x.values, xdrop)
+    # heights rise as the layer grows: late drops land higher than early ones
+    y = ds.gg_drop_y.values
+    assert y[-20:].mean() > y[:20].mean() + 2.0
+
+
+@pytest.mark.parametrize("kw,field", [
+    (dict(alpha=45.0), "alpha"), (dict(alpha=-1.0), "alpha"), (dict(prep="XX"), "prep"),
+    (dict(n_grains=10), "n_grains"), (dict(mu=-0.1), "mu"),
+])
+def test_bad_input_is_refused_before_simulating(kw, field):
+    cfg = PrepareConfig(**{**dict(prep="RL", alpha=0.0, n_grains=N, seed=0), **kw})
+    with pytest.raises(ValueError, match=field):
+        cfg.validate()
+
+
+def test_cli_prepare_writes_layer_and_refuses_bad_alpha(tmp_path, capsys):
+    out = tmp_path / "layer.nc"
+    assert main(["prepare", "--prep", "RL", "--alpha", "0", "--n-grains", "100", "--seed", "0",
+                 "--out", str(out)]) == 0
+    ds = read_netcdf(out)
+    for k in ("x", "y", "radius", "mass", "fixed", "contact_i", "contact_j", "nx", "ny", "fn", "ft"):
+        assert k in ds
+    for k in ("alpha", "mu", "kn", "kt", "L", "dt", "seed", "prep", "outcome", "h", "phi_bulk",
+              "wall_time", "sim_time", "git_commit", "config_sha256"):
+        assert k in ds.attrs
+    assert main(["prepare", "--prep", "RL", "--alpha", "50", "--n-grains", "100", "--seed", "0",
+                 "--out", str(tmp_path / "bad.nc")]) == 2
+    assert "alpha" in capsys.readouterr().err
+    assert not (tmp_path / "bad.nc").exists()
+
+
+def test_critical_angle_interpolation_and_width():
+    a = np.array([18.0, 19.0, 20.0, 21.0, 22.0])
+    f = np.array([1.0, 1.0, 0.75, 0.25, 0.0])
+    ac, w = critical_angle(a, f)
+    assert ac == pytest.approx(20.5)
+    assert w == pytest.approx(3.0)
+    rows = [("GG", 20.0, s, "static" if s < 3 else "flowing") for s in range(4)]
+    rows += [("GG", 21.0, s, "flowing") for s in range(4)] + [("GG", 19.0, s, "static") for s in range(4)]
+    ds = static_fraction(rows)
+    assert ds.static_fraction.sel(prep="GG", alpha=20.0) == 0.75
+    assert float(ds.alpha_c.sel(prep="GG")) == pytest.approx(20.0 + 0.25 / 0.75)
+    assert float(ds.transition_width.sel(prep="GG")) == pytest.approx(2.0)
