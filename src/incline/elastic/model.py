@@ -160,26 +160,35 @@ def _phi1(z):
     return out
 
 
-def _pair_values(slab: Slab, kappa, xi, rows, anchor):
-    """Basis values of one mode pair at depth xi (units of h) for each q h in kappa.
+def _pair_values(slab: Slab, kappa, xi, anchor):
+    """Basis values of one mode pair at depths xi (units of h) for each q h in kappa.
 
-    Returns (len(rows), len(kappa), 2): for each row polynomial P the values of
-    P(Y1) e^{i Y1 w} and [P(Y2) e^{i Y2 w} - P(Y1) e^{i Y1 w}] / (Y2 - Y1), with
-    w = kappa (xi - anchor); anchor 0 uses Y1, Y2, anchor 1 their conjugates.
+    Returns (5, len(xi), len(kappa), 2): for each row polynomial P (nn, tn, tt, bottom-t,
+    bottom-n) the values of P(Y1) e^{i Y1 w} and [P(Y2) e^{i Y2 w} - P(Y1) e^{i Y1 w}] /
+    (Y2 - Y1), with w = kappa (xi - anchor); anchor 0 uses Y1, Y2, anchor 1 their
+    conjugates. With Im Y1 <= Im Y2 every factor has modulus <= 1 (times |w|).
     """
-    y1, y2 = slab.Y1, slab.Y2
-    P1, DP = slab.P1[rows], slab.DP[rows]
+    y1, y2, P1, DP = slab.Y1, slab.Y2, slab.P1, slab.DP
     if anchor:
         y1, y2, P1, DP = np.conj(y1), np.conj(y2), np.conj(P1), np.conj(DP)
-    w = 1j * kappa * (xi - anchor)
+    w = 1j * np.outer(np.asarray(xi, dtype=float) - anchor, kappa)      # (D, K)
     e1 = np.exp(w * y1)
     z = w * (y2 - y1)
     e2 = e1 * np.exp(z)
     dde = e1 * w * _phi1(z)            # [e2 - e1] / (y2 - y1), no cancellation
-    out = np.empty((len(rows), len(kappa), 2), dtype=complex)
-    out[:, :, 0] = P1[:, None] * e1[None, :]
-    out[:, :, 1] = DP[:, None] * e2[None, :] + P1[:, None] * dde[None, :]
+    out = np.empty((5,) + w.shape + (2,), dtype=complex)
+    out[..., 0] = P1[:, None, None] * e1
+    out[..., 1] = DP[:, None, None] * e2 + P1[:, None, None] * dde
     return out
+
+
+def _solve2(a, b):
+    """Batched a^-1 b for (K, 2, 2) a and (K, 2, m) b (explicit inverse)."""
+    det = a[:, 0, 0] * a[:, 1, 1] - a[:, 0, 1] * a[:, 1, 0]
+    inv = np.empty_like(a)
+    inv[:, 0, 0], inv[:, 1, 1] = a[:, 1, 1], a[:, 0, 0]
+    inv[:, 0, 1], inv[:, 1, 0] = -a[:, 0, 1], -a[:, 1, 0]
+    return np.einsum("kij,kjl->kil", inv / det[:, None, None], b)
 
 
 def transfer(slab: Slab, kappa, depth):
@@ -189,25 +198,28 @@ def transfer(slab: Slab, kappa, depth):
     load (sigma_nn = 1, sigma_tn = 0 at the surface) and the unit tangential load. The
     profile is sigma h / F0 = (1/pi) Re int_0^inf beta(k) s_hat(k) e^{i k t/h} dk with
     s_hat = 1 for a point force.
+
+    The 4x4 system [[A, B], [C, D]] (rows: surface nn, tn; bottom u_tt, u_t,n; columns:
+    surface pair, bottom pair) is solved by blocks: D (bottom conditions on the bottom
+    pair) is a constant, invertible 2x2; A (surface tractions of the surface pair) is
+    [[1, 0], [-Y1, -1]]; B and C are O(e^{-Im Y q h}). Then x_top solves
+    (A - B D^-1 C) x_top = e and x_bot = -D^-1 C x_top.
     """
     kappa = np.asarray(kappa, dtype=float)
-    top0 = _pair_values(slab, kappa, 0.0, [0, 1], 0)
-    bot0 = _pair_values(slab, kappa, 0.0, [0, 1], 1)
-    top1 = _pair_values(slab, kappa, 1.0, [3, 4], 0)
-    bot1 = _pair_values(slab, kappa, 1.0, [3, 4], 1)
-    M = np.empty((len(kappa), 4, 4), dtype=complex)
-    M[:, 0:2, 0:2] = top0.transpose(1, 0, 2)
-    M[:, 0:2, 2:4] = bot0.transpose(1, 0, 2)
-    M[:, 2:4, 0:2] = top1.transpose(1, 0, 2)
-    M[:, 2:4, 2:4] = bot1.transpose(1, 0, 2)
-    rhs = np.zeros((len(kappa), 4, 2), dtype=complex)
-    rhs[:, 0, 0] = 1.0
-    rhs[:, 1, 1] = 1.0
-    coef = np.linalg.solve(M, rhs)                     # (K, 4, 2)
-    vt = _pair_values(slab, kappa, depth, [0, 1, 2], 0)
-    vb = _pair_values(slab, kappa, depth, [0, 1, 2], 1)
-    return (np.einsum("ckj,kjl->ckl", vt, coef[:, 0:2, :])
-            + np.einsum("ckj,kjl->ckl", vb, coef[:, 2:4, :]))
+    depths = (0.0, 1.0, float(depth))
+    top = _pair_values(slab, kappa, depths, 0)       # (5, 3, K, 2)
+    bot = _pair_values(slab, kappa, depths, 1)
+    A = top[0:2, 0].transpose(1, 0, 2)               # (K, 2, 2): rows nn, tn at n = 0
+    B = bot[0:2, 0].transpose(1, 0, 2)
+    C = top[3:5, 1].transpose(1, 0, 2)               # rows bottom-t, bottom-n at n = h
+    D = bot[3:5, 1].transpose(1, 0, 2)
+    DiC = _solve2(D, C)                              # (K, 2, 2)
+    S = A - np.einsum("kij,kjl->kil", B, DiC)
+    eye = np.broadcast_to(np.eye(2, dtype=complex), (len(kappa), 2, 2))
+    xt = _solve2(S, eye)                             # (K, 2, 2): loads in columns
+    xb = -np.einsum("kij,kjl->kil", DiC, xt)
+    return (np.einsum("ckj,kjl->ckl", top[0:3, 2], xt)
+            + np.einsum("ckj,kjl->ckl", bot[0:3, 2], xb))
 
 
 def quadrature(slab: Slab, depth, t_max, w_F=0.0):

@@ -8,7 +8,7 @@ shares those derivations:
   (2x2 matrices) numerically between the frames, not from the A..H formulas;
 * the Fourier-transformed Navier equations are written as the first-order system
   y' = M(q) y for y = (U_n, U_t, S_nn, S_tn) (displacements and the tractions on planes
-  n = const), solved with matrix exponentials (scipy.linalg.expm), so roots, their
+  n = const), solved with matrix exponentials (scaling and squaring), so roots, their
   degeneracy and the bottom-condition polynomials never appear;
 * the rigid bottom is imposed as U_n = U_t = 0 itself, not through its t-derivatives.
 
@@ -21,9 +21,27 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from scipy.linalg import expm
 
 STEP_GROWTH = 8.0
+
+
+def expm(A):
+    """Batched matrix exponential of (K, n, n) by scaling and squaring a Taylor series
+    (||A / 2^s|| <= 1/2, 18 terms: truncation < 1e-19). Plain numpy (einsum), no BLAS
+    threads: scipy's expm was 100x slower on a busy two-core machine."""
+    A = np.asarray(A)
+    norm = np.abs(A).sum(axis=-2).max(axis=-1)                    # 1-norm per matrix
+    s = np.maximum(0, np.ceil(np.log2(np.maximum(norm, 1e-300) / 0.5))).astype(int)
+    X = A / (2.0 ** s)[:, None, None]
+    eye = np.broadcast_to(np.eye(A.shape[-1], dtype=A.dtype), A.shape)
+    term, E = eye.copy(), eye.copy()
+    for k in range(1, 19):
+        term = np.einsum("kij,kjl->kil", term, X) / k
+        E = E + term
+    for j in range(int(s.max(initial=0))):
+        sq = j < s
+        E[sq] = np.einsum("kij,kjl->kil", E[sq], E[sq])
+    return E
 
 
 def stiffness_nt(tau, R, T, nu21):
@@ -105,7 +123,7 @@ def transfer_reference(tau, R, T, nu21, kappa, depth):
         n = _steps(length, kappa, speed)
         E = expm(-M * (length / n))
         for _ in range(n):
-            Z, Rk = np.linalg.qr(E @ Z)
+            Z, Rk = np.linalg.qr(np.einsum("kij,kjl->kil", E, Z))
             if not below:
                 Rs.append(Rk)
         if below:
@@ -139,5 +157,5 @@ def profiles_reference(t_over_h, *, tau, R, T, nu21, theta, depth=1.0, kmax=None
     beta = transfer_reference(tau, R, T, nu21, nodes, depth)
     th = math.radians(theta)
     b = math.cos(th) * beta[:, :, 0] + math.sin(th) * beta[:, :, 1]
-    prof = (b * weights / np.pi) @ np.exp(1j * np.outer(nodes, t.ravel()))
+    prof = np.einsum("ck,kt->ct", b * weights / np.pi, np.exp(1j * np.outer(nodes, t.ravel())))
     return {c: prof[i].real.reshape(t.shape) for i, c in enumerate(("nn", "tn", "tt"))}

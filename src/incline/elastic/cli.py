@@ -1,0 +1,30 @@
+"""``incline fit PROFILES.nc --out FIT.nc``: the orthotropic elastic fit of one Profiles
+dataset (one prep, one alpha), see :func:`incline.elastic.fit.fit_profiles`."""
+from __future__ import annotations
+
+
+def run_fit(args) -> int:
+    from ..io import read_netcdf, write_netcdf
+    from .fit import fit_profiles
+
+    profiles = read_netcdf(args.profiles)
+    fit = fit_profiles(profiles, map_size=args.map_size)
+    wildcards = {k: profiles.attrs[k] for k in ("prep", "alpha") if k in profiles.attrs}
+    write_netcdf(fit, args.out, **wildcards)
+    print(f"tau = {float(fit['tau']):.1f} +- {float(fit['tau_stderr']):.1f} deg, "
+          f"G/E1 = {float(fit['G_over_E1']):.3f}, E2/E1 = {float(fit['E2_over_E1']):.3f}, "
+          f"nu21 = {float(fit['nu21']):.3f}, Delta_min = {float(fit['Delta_min']):.3f} "
+          f"-> {args.out}")
+    return 0
+
+
+def register(sub):
+    p = sub.add_parser("fit", help="fit the orthotropic elastic slab model to stress profiles",
+                       description=__doc__.splitlines()[0])
+    p.add_argument("profiles", help="Profiles dataset (netCDF): sigma, sigma_std over "
+                                    "theta, component, t; attributes depth, n_loads")
+    p.add_argument("--out", required=True, help="fit dataset to write (netCDF)")
+    p.add_argument("--map-size", type=int, default=41,
+                   help="points per axis of the Delta(R, T) map (default 41)")
+    p.set_defaults(func=run_fit)
+    return p

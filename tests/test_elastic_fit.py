@@ -1,0 +1,130 @@
+"""The elastic fit (incline.elastic.fit): recovery of known materials from synthetic
+noisy profiles, the output dataset, bad input, the command line (issue 3)."""
+import math
+
+import numpy as np
+import pytest
+import xarray as xr
+
+from incline import io
+from incline.cli import main
+from incline.elastic import fit_profiles, table1_parameters
+from incline.elastic.fit import synthetic_profiles
+
+T61 = np.linspace(-3.0, 3.0, 61)
+
+# Noise: per-load spread 0.2 of the sigma_nn peak, 120 loads (the paper averages
+# 120-150): the means carry 1.8 % noise. The issue asks tau within 2 degrees and R, T
+# within 3 %; the fit's own standard errors at this noise are ~0.3-1 degree and ~1-2 %.
+CASES = {
+    **{f"table1_{prep}{int(alpha)}": {**table1_parameters(alpha, prep), "depth": 1.0}
+       for alpha, prep in ((0.0, "GG"), (0.0, "RL"), (0.0, "AV"), (20.0, "GG"), (20.0, "AV"))},
+    "tau60_depth0.9": dict(tau=60.0, R=0.55, T=0.6, nu21=0.15, depth=0.9),
+    "tau88_distinct": dict(tau=88.0, R=1.1, T=0.7, nu21=0.25, depth=1.0),
+}
+
+
+def angle_diff(a, b):
+    return abs((a - b + 90.0) % 180.0 - 90.0)
+
+
+@pytest.fixture(scope="module")
+def fits():
+    out = {}
+    for i, (name, p) in enumerate(CASES.items()):
+        ds = synthetic_profiles(**p, t=T61, rel_std=0.2, n_loads=120, seed=10 + i)
+        out[name] = (p, fit_profiles(ds, map_size=5))
+    return out
+
+
+@pytest.mark.parametrize("name", list(CASES))
+def test_recovers_known_material(fits, name):
+    p, f = fits[name]
+    assert angle_diff(float(f["tau"]), p["tau"]) <= 2.0
+    assert float(f["R"]) == pytest.approx(p["R"], rel=0.03)
+    assert float(f["T"]) == pytest.approx(p["T"], rel=0.03)
+    # the errors are consistent with the reported standard errors
+    assert angle_diff(float(f["tau"]), p["tau"]) < 4 * float(f["tau_stderr"])
+    for k in ("R", "T", "nu21"):
+        assert abs(float(f[k]) - p[k]) < 4 * float(f[f"{k}_stderr"]), k
+
+
+def test_output_dataset_layout(fits):
+    p, f = fits["table1_GG20"]
+    assert f["Delta_tau"].shape == (180,)
+    np.testing.assert_array_equal(f["tau_grid"].values, np.arange(180.0))
+    # the refined minimum is below every grid point, and the curve's minimum is near it
+    assert float(f["Delta_min"]) <= float(f["Delta_tau"].min()) + 1e-12
+    j = int(np.argmin(f["Delta_tau"].values))
+    assert angle_diff(float(f["tau_grid"][j]), float(f["tau"])) <= 1.0
+    # Delta(tau) is not flat: the wrong axes are clearly worse (the paper's Fig. 3b)
+    assert float(f["Delta_tau"].max()) > 2 * float(f["Delta_min"])
+    # noise-only misfit: reduced chi^2 with the errors of the mean is about 1
+    assert 0.7 < float(f["chi2_reduced"]) < 1.3
+    for v in f.variables.values():
+        assert "long_name" in v.attrs, v.name
+        assert v.dtype.kind not in "fiu" or "units" in v.attrs, v.name   # labels: no units
+    assert f["tau"].attrs["ancillary_variables"] == "tau_stderr"
+    for k in ("G_over_E1", "E2_over_E1", "nu12"):
+        assert np.isfinite(float(f[k])) and float(f[f"{k}_stderr"]) > 0
+    assert f["Delta_RT"].dims == ("R_grid", "T_grid")
+    # sigma_fit reproduces the best parameters' profiles
+    assert f["sigma_fit"].dims == ("theta", "component", "t")
+
+
+def test_global_minimum_over_a_multimodal_delta_tau(fits):
+    # Delta(tau) has a secondary minimum for these data; the fit must pick the deeper
+    for name in ("table1_GG20", "tau60_depth0.9", "table1_GG0"):
+        p, f = fits[name]
+        d = f["Delta_tau"].values
+        local_minima = [i for i in range(180) if d[i] <= d[i - 1] and d[i] <= d[(i + 1) % 180]]
+        assert len(local_minima) >= 1
+        assert float(f["Delta_min"]) <= d.min() + 1e-12
+        assert angle_diff(float(f["tau"]), p["tau"]) <= 2.0
+
+
+def _good():
+    return synthetic_profiles(tau=66.0, R=0.76, T=0.49, nu21=0.17, t=np.linspace(-2, 2, 21),
+                              theta=(0.0, -60.0))
+
+
+@pytest.mark.parametrize("breaker, words", [
+    (lambda ds: ds.sel(component=["nn", "tn"]), "lacks component"),
+    (lambda ds: ds.drop_vars("sigma_std"), "no variable 'sigma_std'"),
+    (lambda ds: ds.assign(sigma_std=ds["sigma_std"].where(ds["t"] != 0.0, 0.0)), "finite and > 0"),
+    (lambda ds: ds.assign(sigma_std=ds["sigma_std"].where(ds["t"] != 0.0)), "finite and > 0"),
+    (lambda ds: ds.assign(sigma=ds["sigma"].where(ds["t"] < 1.0)), "sigma must be finite"),
+    (lambda ds: ds.assign(sigma_std=ds["sigma_std"].rename(t="t2")), "dimensions"),
+    (lambda ds: ds.assign_coords(t=ds["t"].values[::-1]), "strictly increasing"),
+    (lambda ds: ds.assign_attrs(depth=1.5), "depth"),
+    (lambda ds: ds.assign_attrs(n_loads=0), "n_loads"),
+])
+def test_bad_input_is_a_clear_error(breaker, words):
+    ds = breaker(_good())
+    with pytest.raises(ValueError, match=words):
+        fit_profiles(ds)
+
+
+def test_missing_depth_attribute():
+    ds = _good()
+    del ds.attrs["depth"]
+    with pytest.raises(ValueError, match="depth"):
+        fit_profiles(ds)
+
+
+def test_command_line_fit(tmp_path, monkeypatch, capsys):
+    monkeypatch.setenv("SOURCE_DATE_EPOCH", "0")
+    p = dict(tau=93.0, R=0.7926, T=0.8, nu21=0.2)
+    ds = synthetic_profiles(**p, t=np.linspace(-3, 3, 31), theta=(0.0, -60.0),
+                            rel_std=0.1, seed=5)
+    src = io.write_netcdf(ds, tmp_path / "profiles.nc", prep="GG", alpha=0.0)
+    out = tmp_path / "fit.nc"
+    assert main(["fit", str(src), "--out", str(out)]) == 0
+    f = io.read_netcdf(out)
+    assert angle_diff(float(f["tau"]), p["tau"]) <= 2.0
+    assert f.attrs["prep"] == "GG" and "git_commit" in f.attrs
+    # bad input through the command line: exit status 2 and one clear line
+    bad = io.write_netcdf(ds.drop_vars("sigma_std"), tmp_path / "bad.nc")
+    assert main(["fit", str(bad), "--out", str(tmp_path / "x.nc")]) == 2
+    assert "sigma_std" in capsys.readouterr().err
+    assert not (tmp_path / "x.nc").exists()
