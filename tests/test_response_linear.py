@@ -99,7 +99,7 @@ def test_frictionless_grain_on_two_by_hand(theta):
                 [0, 1], [2, 2], [0.0, 0.0], [0.0, 0.0], kt=0.0)
     lr = LinearResponse(ds)
     th = np.deg2rad(theta)
-    ch, res = lr.point_loads([2], [theta], 1.0)
+    ch, res, _ = lr.point_loads([2], [theta], 1.0)
     # force balance: dfn1 (c, s) + dfn2 (-c, s) = -(sin th, -cos th)
     f1 = 0.5 * (-np.sin(th) / c + np.cos(th) / s)
     f2 = 0.5 * (np.sin(th) / c + np.cos(th) / s)
@@ -111,9 +111,9 @@ def test_linearity_and_superposition(small):
     ds = jittered_packing(12, 6, seed=4)
     lr = LinearResponse(ds)
     g = np.flatnonzero(lr.dof >= 0)[[-1, -5]]
-    a, _ = lr.point_loads(g[:1], [20.0], 1.0)
-    b, _ = lr.point_loads(g[:1], [20.0], 0.5)
-    c, _ = lr.point_loads(g[:1], [20.0], -1.0)
+    a, _, _ = lr.point_loads(g[:1], [20.0], 1.0)
+    b, _, _ = lr.point_loads(g[:1], [20.0], 0.5)
+    c, _, _ = lr.point_loads(g[:1], [20.0], -1.0)
     np.testing.assert_allclose(b["dfn"], 0.5 * a["dfn"], rtol=1e-12, atol=1e-15)
     np.testing.assert_allclose(c["dft"], -a["dft"], rtol=1e-12, atol=1e-15)
     def resp(grains, fx, fy):
@@ -142,5 +142,41 @@ def test_grains_without_load_path_are_removed():
     assert lr.n_removed == 3 and (lr.dof[N:] == -1).all()
     with pytest.raises(ValueError, match="no contact path"):
         lr.point_loads([N + 1], [0.0], 1.0)
-    ch, res = lr.point_loads([N - 1], [0.0], 1.0)
+    ch, res, _ = lr.point_loads([N - 1], [0.0], 1.0)
     assert ch["dfn"][0, 0, -1] == 0.0 and res.max() < 1e-12
+
+
+def test_coulomb_correction_is_linear_when_nothing_slips():
+    ds = jittered_packing(12, 6, seed=6, frac_sliding=0.0)
+    lr = LinearResponse(ds)
+    g = np.flatnonzero(lr.dof >= 0)[-2:]
+    a, _, ia = lr.point_loads(g, [0.0, 30.0], 0.1)
+    b, res, ib = lr.point_loads(g, [0.0, 30.0], 0.1, slip_iterations=5)
+    assert (ib["status"] == 0).all() and (ib["n_slid"] == 0).all()
+    np.testing.assert_allclose(b["dfn"], a["dfn"], rtol=0, atol=1e-12 * np.abs(a["dfn"]).max())
+
+
+def test_coulomb_correction_respects_the_cone():
+    # a grain resting on two fixed ones under gravity, pushed sideways hard enough that the
+    # linear response takes a contact beyond Coulomb
+    c, s = 0.5, np.sqrt(3) / 2
+    fn0 = 1.0 / (2 * s)                              # gravity, frictionless split
+    ds = _layer([5.0 - 0.99 * c, 5.0 + 0.99 * c, 5.0], [0.0, 0.0, 0.99 * s], [0.5] * 3, [1, 1, 0],
+                [0, 1], [2, 2], [fn0, fn0], [0.0, 0.0])
+    lr = LinearResponse(ds)
+    th = 60.0
+    lin, _, _ = lr.point_loads([2], [th], 0.8)
+    opened, slip = lr.violations({k: v[0, 0] for k, v in lin.items()})
+    assert slip >= 1 and opened == 0
+    ch, res, info = lr.point_loads([2], [th], 0.8, slip_iterations=5)
+    assert info["status"][0, 0] == 0 and info["n_slid"][0, 0] >= 1 and res[0, 0] < 1e-10
+    fn1 = lr.fn + ch["dfn_spring"][0, 0]; ft1 = lr.ft + ch["dft_spring"][0, 0]
+    assert (fn1 > 0).all()
+    on_cone = np.isclose(np.abs(ft1), 0.5 * fn1, rtol=1e-12)
+    assert on_cone.sum() == info["n_sliding"][0, 0] >= 1
+    assert (np.abs(ft1[~on_cone]) < 0.5 * fn1[~on_cone]).all()
+    # the load is carried: force balance on the grain with the corrected contact forces
+    n = np.column_stack([ds.nx.values, ds.ny.values]); t = np.column_stack([-n[:, 1], n[:, 0]])
+    dF = ch["dfn"][0, 0][:, None] * n + ch["dft"][0, 0][:, None] * t
+    a = np.deg2rad(th)
+    np.testing.assert_allclose(dF.sum(0), -0.8 * np.array([np.sin(a), -np.cos(a)]), atol=1e-10)

@@ -169,7 +169,7 @@ def test_dynamic_contract(monkeypatch, packing, form):
     lr = LinearResponse(packing)
 
     def respond_dynamic(ds, load_grains, thetas, F0):
-        ch, _ = lr.point_loads(load_grains, thetas, F0)
+        ch, _, _ = lr.point_loads(load_grains, thetas, F0)
         out = []
         for g in range(len(load_grains)):
             row = []
@@ -212,3 +212,13 @@ def test_full_field_and_stored_forces(packing):
     s_nn, s_tn = period_integrals(c, f_t, f_n, 0.0, 0.5 * packing.attrs["h"], w=3.0, b=0.0)
     assert s_nn == pytest.approx(np.cos(np.deg2rad(20.0)), abs=1e-10)
     assert s_tn == pytest.approx(np.sin(np.deg2rad(20.0)), abs=1e-10)
+
+
+def test_coulomb_corrected_response_keeps_the_sum_rules(packing):
+    r = respond(packing, [0.0, 60.0], 3, seed=1, slip_iterations=3)
+    th = np.deg2rad(r.theta.values)
+    ok = r.coulomb_status.values != 2
+    assert ok.any()
+    np.testing.assert_allclose(r.sum_nn.values[ok], np.broadcast_to(np.cos(th), ok.shape)[ok], atol=1e-10)
+    np.testing.assert_allclose(r.sum_tn.values[ok], np.broadcast_to(np.sin(th), ok.shape)[ok], atol=1e-10)
+    assert r.attrs["coulomb_correction"] == 3 and "n_slid" in r and "n_opened" in r

@@ -59,21 +59,32 @@ def _with_frame(ds):
     return ds
 
 
-def _linear_forces(ds, loads, thetas, F0, eps, reg):
+def _linear_forces(ds, loads, thetas, F0, eps, reg, slip_iterations=0):
     lr = LinearResponse(ds, eps=eps, reg=reg)
-    ch, res = lr.point_loads(loads, thetas, F0)
-    opened, slip = lr.violations(ch)
+    ch, res, it = lr.point_loads(loads, thetas, F0, slip_iterations=slip_iterations)
     fx, fy = force_vectors(ds["nx"].values, ds["ny"].values, ch["dfn"], ch["dft"])
-    G, T = res.shape
     info = {
         "residual": ("relative residual |K u - F| / |F| of the linear solve", "1", res),
-        "n_sliding": ("contacts treated as sliding (mobilisation >= 1 - eps)", "1",
-                      np.full((G, T), int(lr.sliding.sum()))),
-        "n_would_open": ("contacts whose normal force the response would make negative", "1", opened),
-        "n_would_slip": ("sticking contacts the response would push beyond Coulomb", "1", slip),
+        "n_sliding": ("contacts treated as sliding", "1", it["n_sliding"]),
     }
+    if slip_iterations > 0:
+        info.update({
+            "coulomb_iterations": ("re-solves of the Coulomb (active-set) correction", "1", it["iterations"]),
+            "coulomb_status": ("0: classification converged; 1: out of iterations; 2: stopped "
+                               "where the next contact state moved grains by more than U_MAX", "1",
+                               it["status"]),
+            "n_opened": ("contacts opened by the response", "1", it["n_opened"]),
+            "n_slid": ("contacts sticking before that slide in the response", "1", it["n_slid"]),
+        })
+    else:
+        opened, slip = lr.violations(ch)
+        info.update({
+            "n_would_open": ("contacts whose normal force the response would make negative", "1", opened),
+            "n_would_slip": ("sticking contacts the response would push beyond Coulomb", "1", slip),
+        })
     extra = {"n_sliding": int(lr.sliding.sum()), "n_removed_grains": lr.n_removed,
-             "regularisation": float(reg), "quasi_sliding_eps": float(eps)}
+             "regularisation": float(reg), "quasi_sliding_eps": float(eps),
+             "coulomb_correction": int(slip_iterations)}
     return fx, fy, ch, info, extra
 
 
@@ -87,7 +98,7 @@ def _state_contacts(state, ys, L):
 def respond(layer_ds, thetas=(0.0, -60.0, 60.0), n_loads=DEFAULT_N_LOADS, *, method="linear",
             seed=None, w=COARSE_GRAINING_W, F0=DEFAULT_F0, t_over_h=T_OVER_H, strip_b=STRIP_B,
             eps=QUASI_SLIDING_EPS, reg=REGULARISATION, surface_tol=SURFACE_TOL,
-            load_grains=None, store_forces=False, **dynamic_kwargs):
+            load_grains=None, store_forces=False, slip_iterations=0, **dynamic_kwargs):
     """Per-load bottom profiles of one layer (see :mod:`.profiles` for depth and kernel).
 
     Parameters: ``thetas`` overload angles (degrees); ``n_loads`` load points
@@ -96,7 +107,9 @@ def respond(layer_ds, thetas=(0.0, -60.0, 60.0), n_loads=DEFAULT_N_LOADS, *, met
     ``w`` coarse-graining length (<d>, Goldhirsch-Goldenberg convention, std = w/sqrt(2));
     ``F0`` overload (<m> g); ``t_over_h`` profile grid; ``strip_b`` strip thickness (<d>);
     ``eps`` quasi-sliding threshold; ``reg`` regularisation of the linear solve;
-    ``store_forces`` keeps the per-contact force changes ``dfn``, ``dft`` (static frame).
+    ``store_forces`` keeps the per-contact force changes ``dfn``, ``dft`` (static frame);
+    ``slip_iterations > 0`` (linear method) applies the Coulomb active-set correction of
+    :meth:`.linear.LinearResponse.solve_coulomb` per load and angle (then not linear in F0).
 
     A layer whose outcome is not ``static`` gives a dataset with no load and its outcome.
     """
@@ -148,7 +161,7 @@ def respond(layer_ds, thetas=(0.0, -60.0, 60.0), n_loads=DEFAULT_N_LOADS, *, met
     sigma = np.empty((G, T, 3, np.size(t_over_h)))
     sums = np.empty((2, G, T))
     if method == "linear":
-        fx, fy, ch, info, extra = _linear_forces(ds, loads, thetas, F0, eps, reg)
+        fx, fy, ch, info, extra = _linear_forces(ds, loads, thetas, F0, eps, reg, slip_iterations)
         d_t, d_n = tn_components(fx, fy)
         for g in range(G):
             pts = profile_points(t_load[g], t_over_h, h)

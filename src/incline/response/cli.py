@@ -11,7 +11,8 @@ def _respond(args):
     from .api import respond
     layer = read_netcdf(args.layer)
     out = respond(layer, args.theta, args.loads, method=args.method, seed=args.seed, w=args.w,
-                  F0=args.F0, strip_b=args.strip, store_forces=args.store_forces)
+                  F0=args.F0, strip_b=args.strip, store_forces=args.store_forces,
+                  slip_iterations=args.slip_iterations)
     wild = {k: layer.attrs[k] for k in ("prep", "alpha", "seed") if k in layer.attrs}
     write_netcdf(out, args.out, config=vars_config(args), **wild)
     return 0
@@ -48,6 +49,9 @@ def register(sub):
                    help=f"thickness of the bottom strip, <d> (default {STRIP_B})")
     p.add_argument("--store-forces", action="store_true",
                    help="also store the per-contact force changes (linear method)")
+    p.add_argument("--slip-iterations", type=int, default=0,
+                   help="linear method: Coulomb active-set correction with at most this many "
+                        "re-solves per load and angle (default 0: the plain linear response)")
     p.add_argument("--out", required=True, help="output netCDF")
     p.set_defaults(func=_respond)
 

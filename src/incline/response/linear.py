@@ -47,6 +47,7 @@ from .loads import load_path_grains
 
 REGULARISATION = 1e-9
 REFINE_STEPS = 2
+U_MAX = 0.05          # <d>: a Coulomb re-solve moving a grain further is refused
 
 
 def _local_vectors(nx, ny, Ri, Rj):
@@ -102,30 +103,52 @@ class LinearResponse:
     def _assemble(self):
         a_n, a_t, a_xi = _local_vectors(self.nx, self.ny, self.R[self.ci], self.R[self.cj])
         self._a = (a_n, a_t, a_xi)
-        ell = self.ell[:, None, None]
-        Kl = (self.kn * a_n[:, :, None] * a_n[:, None, :]
-              - (self.fn[:, None, None] / ell) * a_t[:, :, None] * a_t[:, None, :]
-              + (self.ft[:, None, None] / ell) * a_n[:, :, None] * a_t[:, None, :])
-        st = ~self.sliding
-        Kl[st] += self.kt * a_xi[st, :, None] * a_xi[st, None, :]
-        sl = self.sliding
-        Kl[sl] += ((self.sign[sl] * self.mu * self.kn)[:, None, None]
-                   * a_xi[sl, :, None] * a_n[sl, None, :])
         gi = self.dof[self.ci]; gj = self.dof[self.cj]
         loc = np.column_stack([gi, gi + 1, gi + 2, gj, gj + 1, gj + 2])
         loc[gi < 0, :3] = -1
         loc[gj < 0, 3:] = -1
         self._loc = loc
-        rows = np.broadcast_to(loc[:, :, None], Kl.shape).ravel()
-        cols = np.broadcast_to(loc[:, None, :], Kl.shape).ravel()
-        ok = (rows >= 0) & (cols >= 0)
-        self.K = sp.coo_matrix((Kl.ravel()[ok], (rows[ok], cols[ok])),
-                               shape=(self.ndof, self.ndof)).tocsc()
         keep = self.dof >= 0
         d = np.empty(self.ndof)
         d[0::3] = self.kn; d[1::3] = self.kn; d[2::3] = self.kn * self.R[keep] ** 2
         self.D = d
-        self.lu = spla.splu((self.K + sp.diags(self.reg * d)).tocsc())
+        self.state0 = ContactState.initial(self)
+        self.K = self.stiffness(self.state0)
+        self.lu = self.factorize(self.K)
+
+    def stiffness(self, state: "ContactState"):
+        """Sparse K (CSC, reduced dofs) for a contact state (module docstring)."""
+        a_n, a_t, a_xi = self._a
+        on = state.active
+        ell = self.ell[on, None, None]
+        an, at, ax = a_n[on], a_t[on], a_xi[on]
+        Kl = (self.kn * an[:, :, None] * an[:, None, :]
+              - (self.fn[on, None, None] / ell) * at[:, :, None] * at[:, None, :]
+              + (self.ft[on, None, None] / ell) * an[:, :, None] * at[:, None, :])
+        sl = state.sliding[on]
+        st = ~sl
+        Kl[st] += self.kt * ax[st, :, None] * ax[st, None, :]
+        Kl[sl] += ((state.sign[on][sl] * self.mu * self.kn)[:, None, None]
+                   * ax[sl, :, None] * an[sl, None, :])
+        loc = self._loc[on]
+        rows = np.broadcast_to(loc[:, :, None], Kl.shape).ravel()
+        cols = np.broadcast_to(loc[:, None, :], Kl.shape).ravel()
+        ok = (rows >= 0) & (cols >= 0)
+        return sp.coo_matrix((Kl.ravel()[ok], (rows[ok], cols[ok])),
+                             shape=(self.ndof, self.ndof)).tocsc()
+
+    def factorize(self, K):
+        return spla.splu((K + sp.diags(self.reg * self.D)).tocsc())
+
+    def constant_forces(self, state: "ContactState") -> np.ndarray:
+        """Generalised forces (ndof,) of the state's constant force changes (opened
+        contacts release their force; newly sliding ones drop onto the cone)."""
+        a_n, _, a_xi = self._a
+        q = a_n * state.dfn_c[:, None] + a_xi * state.dft_c[:, None]
+        out = np.zeros(self.ndof)
+        ok = self._loc >= 0
+        np.add.at(out, self._loc[ok], q[ok])
+        return out
 
     # ---------------------------------------------------------------- solving
     def external_vector(self, grains, fx, fy, torque=None) -> np.ndarray:
@@ -156,28 +179,34 @@ class LinearResponse:
         res = np.linalg.norm(self.K @ u - F2, axis=0) / np.maximum(np.linalg.norm(F2, axis=0), 1e-300)
         return (u[:, 0], res[0]) if one else (u, res)
 
-    def contact_changes(self, u) -> dict:
+    def contact_changes(self, u, state: "ContactState | None" = None) -> dict:
         """Per-contact changes for displacements ``u`` (ndof,) or (ndof, k):
 
         ``dfn, dft``: the change of the force vector of i on j projected on the static
         frame (n, t) -- what the coarse graining of a response takes; ``dfn_spring,
         dft_spring``: the changes of the normal and tangential force magnitudes carried by
         the rotating contact frame (for opening / slip counts). Shapes (C,) or (k, C).
+        ``state``: the contact state u was solved with (default: the initial one).
         """
+        st = self.state0 if state is None else state
         u = np.asarray(u, float)
         one = u.ndim == 1
         U = (u[:, None] if one else u).T          # (k, ndof)
-        q = np.where(self._loc[None] >= 0, U[:, np.maximum(self._loc, 0)], 0.0)  # (k, C, 6)
-        a_n, a_t, a_xi = self._a
-        un = np.einsum("kcs,cs->kc", q, a_n)
-        ut = np.einsum("kcs,cs->kc", q, a_t)
-        uxi = np.einsum("kcs,cs->kc", q, a_xi)
-        dfn_s = -self.kn * un
-        dft_s = np.where(self.sliding, self.sign * self.mu * dfn_s, -self.kt * uxi)
-        dbeta = ut / self.ell
+        un, ut, uxi = self._relative(U)
+        dfn_s = np.where(st.active, -self.kn * un + st.dfn_c, st.dfn_c)
+        dft_s = np.where(st.sliding, st.sign * self.mu * (-self.kn * un) + st.dft_c,
+                         np.where(st.active, -self.kt * uxi, 0.0) + st.dft_c)
+        dbeta = np.where(st.active, ut / self.ell, 0.0)
         out = {"dfn": dfn_s - self.ft * dbeta, "dft": dft_s + self.fn * dbeta,
                "dfn_spring": dfn_s, "dft_spring": dft_s}
         return {k: v[0] for k, v in out.items()} if one else out
+
+    def _relative(self, U):
+        """(a_n.q, a_t.q, a_xi.q) per contact for displacement rows U (k, ndof)."""
+        q = np.where(self._loc[None] >= 0, U[:, np.maximum(self._loc, 0)], 0.0)  # (k, C, 6)
+        a_n, a_t, a_xi = self._a
+        return (np.einsum("kcs,cs->kc", q, a_n), np.einsum("kcs,cs->kc", q, a_t),
+                np.einsum("kcs,cs->kc", q, a_xi))
 
     def violations(self, ch) -> tuple:
         """(would open, would slip) counts of contacts for changes ``ch`` (last axis C)."""
@@ -187,10 +216,16 @@ class LinearResponse:
         slip = ((~self.sliding) & (fn1 >= 0) & (np.abs(ft1) > self.mu * fn1 * (1 + 1e-12))).sum(axis=-1)
         return opened, slip
 
-    def point_loads(self, grains, thetas, F0):
+    def point_loads(self, grains, thetas, F0, *, slip_iterations=0):
         """Response to ``F0 (sin theta, -cos theta)`` on each grain, each theta (degrees).
 
-        Returns (changes dict with arrays (n_grains, n_theta, C), residual (n_grains, n_theta)).
+        ``slip_iterations = 0``: the linear response (one LU for all). ``> 0``: the
+        Coulomb-corrected response of :meth:`solve_coulomb` for each (grain, theta), with
+        at most that many re-solves; no longer linear in F0.
+        Returns (changes dict with arrays (n_grains, n_theta, C), residual (n_grains, n_theta),
+        info dict of (n_grains, n_theta) arrays: ``iterations``, ``status`` (0 converged,
+        1 out of iterations, 2 stopped at a mechanism),
+        ``n_opened``, ``n_slid``, ``n_sliding``).
         """
         grains = np.asarray(grains, np.int64)
         th = np.deg2rad(np.asarray(thetas, float))
@@ -203,7 +238,95 @@ class LinearResponse:
         for g in range(G):
             F[d[g], g * T:(g + 1) * T] = F0 * np.sin(th)
             F[d[g] + 1, g * T:(g + 1) * T] = -F0 * np.cos(th)
-        u, res = self.solve(F)
-        ch = self.contact_changes(u)
         C = self.ci.size
-        return {k: v.reshape(G, T, C) for k, v in ch.items()}, res.reshape(G, T)
+        n0 = int(self.state0.sliding.sum())
+        if slip_iterations <= 0:
+            u, res = self.solve(F)
+            ch = self.contact_changes(u)
+            info = {"iterations": np.zeros(G * T, np.int64), "status": np.zeros(G * T, np.int64),
+                    "n_opened": np.zeros(G * T, np.int64), "n_slid": np.zeros(G * T, np.int64),
+                    "n_sliding": np.full(G * T, n0)}
+        else:
+            ch = {k: np.empty((G * T, C)) for k in ("dfn", "dft", "dfn_spring", "dft_spring")}
+            res = np.empty(G * T)
+            info = {k: np.empty(G * T, np.int64)
+                    for k in ("iterations", "status", "n_opened", "n_slid", "n_sliding")}
+            for k in range(G * T):
+                c1, r1, st, it, ok = self.solve_coulomb(F[:, k], slip_iterations)
+                for key in ch:
+                    ch[key][k] = c1[key]
+                res[k] = r1
+                info["iterations"][k] = it; info["status"][k] = ok
+                info["n_opened"][k] = int((~st.active).sum())
+                info["n_slid"][k] = int((st.sliding & ~self.state0.sliding).sum())
+                info["n_sliding"][k] = int(st.sliding.sum())
+        return ({k: v.reshape(G, T, C) for k, v in ch.items()}, res.reshape(G, T),
+                {k: v.reshape(G, T) for k, v in info.items()})
+
+    def solve_coulomb(self, F, max_iter):
+        """Active-set Coulomb correction of the response to one right-hand side F.
+
+        Start from the linear solution; then repeatedly classify every contact from its
+        elastic trial forces ``fn* = fn - kn a_n.q``, ``ft* = ft - kt a_xi.q``: open if
+        ``fn* <= 0`` (its force is released), sliding with ``sign(ft*)`` if ``|ft*| > mu fn*``
+        (the tangential force is put on the cone, ``ft + dft = sign mu (fn + dfn)``), sticking
+        otherwise; re-assemble, re-factorize and re-solve, until the classification
+        reproduces itself (status 0), or ``max_iter`` re-solves were done (status 1). If a
+        re-solve moves a grain by more than ``U_MAX`` (the new contact state is a mechanism,
+        or nearly: the small-displacement picture no longer holds, the layer rearranges),
+        the previous state's solution is kept (status 2).
+        Returns (changes, residual, state, iterations, status).
+        """
+        st = self.state0
+        K, lu = self.K, self.lu
+        u, res = self._solve_with(K, lu, F + self.constant_forces(st))
+        for it in range(1, max_iter + 1):
+            new = ContactState.from_trial(self, u)
+            if new.same_as(st) and it > 1:
+                return self.contact_changes(u, st), res, st, it - 1, 0
+            K1 = self.stiffness(new)
+            u1, res1 = self._solve_with(K1, self.factorize(K1), F + self.constant_forces(new))
+            if np.abs(u1.reshape(-1, 3)[:, :2]).max() > U_MAX:
+                return self.contact_changes(u, st), res, st, it - 1, 2
+            st, u, res = new, u1, res1
+        status = 0 if ContactState.from_trial(self, u).same_as(st) else 1
+        return self.contact_changes(u, st), res, st, max_iter, status
+
+    def _solve_with(self, K, lu, F):
+        u = lu.solve(F)
+        for _ in range(self.refine):
+            u = u + lu.solve(F - K @ u)
+        return u, float(np.linalg.norm(K @ u - F) / max(np.linalg.norm(F), 1e-300))
+
+
+class ContactState:
+    """Which contacts are active (closed), which slide and in which sense, and the constant
+    parts ``dfn_c``, ``dft_c`` of their force changes."""
+
+    def __init__(self, active, sliding, sign, dfn_c, dft_c):
+        self.active, self.sliding, self.sign = active, sliding, sign
+        self.dfn_c, self.dft_c = dfn_c, dft_c
+
+    @classmethod
+    def initial(cls, lr: "LinearResponse") -> "ContactState":
+        """All contacts closed; quasi-sliding ones (mobilisation >= 1 - eps) on the cone,
+        following fn (``dft = sign(ft) mu dfn``, no constant part)."""
+        C = lr.ci.size
+        return cls(np.ones(C, bool), lr.sliding.copy(), lr.sign.copy(), np.zeros(C), np.zeros(C))
+
+    @classmethod
+    def from_trial(cls, lr: "LinearResponse", u) -> "ContactState":
+        un, _, uxi = (v[0] for v in lr._relative(np.asarray(u, float)[None, :]))
+        fn_t = lr.fn - lr.kn * un
+        ft_t = lr.ft - lr.kt * uxi
+        active = fn_t > 0
+        sliding = active & (np.abs(ft_t) > lr.mu * fn_t)
+        sign = np.where(sliding, np.sign(ft_t), 0.0)
+        dfn_c = np.where(active, 0.0, -lr.fn)
+        dft_c = np.where(active, np.where(sliding, sign * lr.mu * lr.fn - lr.ft, 0.0), -lr.ft)
+        return cls(active, sliding, sign, dfn_c, dft_c)
+
+    def same_as(self, other) -> bool:
+        return (np.array_equal(self.active, other.active)
+                and np.array_equal(self.sliding, other.sliding)
+                and np.array_equal(self.sign[self.sliding], other.sign[other.sliding]))
