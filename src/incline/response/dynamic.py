@@ -1,0 +1,77 @@
+"""Overload response by dynamic relaxation (the paper's method), on the DEM engine.
+
+For each load grain and angle theta, the DEM restarts from the static layer (positions,
+springs), a constant force F0 (sin theta, -cos theta) in the simulation frame (that is
+F0 (sin theta t_hat + cos theta n_hat)) is applied at the grain's centre, and the layer
+is relaxed to the DEM's static criterion under the global relaxation damping
+(``incline.dem.engine.GAMMA_RELAX``; it changes the path, not the equilibrium reached,
+in this linear, reversible regime). The response is the state after minus before.
+
+Diagnostics per (load, theta): ``n_opened`` (contacts of the static layer no longer in
+contact), ``n_closed`` (new contacts), ``n_slid`` (contacts at the Coulomb limit after,
+to 1e-9, that were below it before), ``steps`` (DEM steps of the relaxation),
+``static`` (1 if the criterion was met within ``max_time``).
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from ..dem.engine import GAMMA_RELAX, StaticCriterion
+from ..dem.state import simulation_from_layer
+
+SLIDE_TOL = 1e-9
+
+
+def _pairs(i, j):
+    lo, hi = np.minimum(i, j), np.maximum(i, j)
+    return set(zip(lo.tolist(), hi.tolist()))
+
+
+def respond_dynamic(layer_ds, load_grains, thetas, F0, max_time=200.0, gamma=GAMMA_RELAX,
+                    force_tol=None, **_ignored):
+    """Relaxed states for every (load grain, theta); see the module docstring."""
+    a = layer_ds.attrs
+    crit = StaticCriterion(force_tol=force_tol or a.get("prep_force_tol", 1e-4),
+                           ke_tol=a.get("prep_ke_tol", 1e-8), hold_time=a.get("prep_hold_time", 1.0))
+    mu = a["mu"]
+    fn0, ft0 = layer_ds["fn"].values, layer_ds["ft"].values
+    before = _pairs(layer_ds["contact_i"].values, layer_ds["contact_j"].values)
+    at_limit0 = {p for p, fn, ft in zip(sorted(before), *_sorted_forces(layer_ds))
+                 if abs(ft) >= (1 - SLIDE_TOL) * mu * fn and fn > 0}
+    del fn0, ft0
+    results = []
+    for g in load_grains:
+        row = []
+        for th in thetas:
+            sim = simulation_from_layer(layer_ds)
+            fx = np.zeros(sim.n)
+            fy = np.zeros(sim.n)
+            t = math.radians(th)
+            fx[int(g)] = F0 * math.sin(t)
+            fy[int(g)] = -F0 * math.cos(t)
+            sim.set_external_force(fx, fy)
+            step0 = sim.step
+            outcome = sim.run_to_static(max_time, gamma=gamma, criterion=crit, label="respond")
+            c = sim.contacts()
+            after = _pairs(c["i"], c["j"])
+            lim = np.abs(c["ft"]) >= (1 - SLIDE_TOL) * mu * c["fn"]
+            slid = {p for p, l in zip(zip(c["i"].tolist(), c["j"].tolist()), lim) if l} - at_limit0
+            row.append({
+                "x": sim.x.copy(), "y": sim.y.copy(),
+                "contact_i": c["i"], "contact_j": c["j"], "nx": c["nx"], "ny": c["ny"],
+                "fn": c["fn"], "ft": c["ft"],
+                "diagnostics": {"n_opened": len(before - after), "n_closed": len(after - before),
+                                "n_slid": len(slid), "steps": sim.step - step0,
+                                "static": int(outcome == "static")},
+            })
+        results.append(row)
+    return results
+
+
+def _sorted_forces(ds):
+    i, j = ds["contact_i"].values, ds["contact_j"].values
+    lo, hi = np.minimum(i, j), np.maximum(i, j)
+    order = np.lexsort((hi, lo))
+    return ds["fn"].values[order], ds["ft"].values[order]
