@@ -9,7 +9,8 @@ import xarray as xr
 from incline import io
 from incline.cli import main
 from incline.elastic import fit_profiles, table1_parameters
-from incline.elastic.fit import synthetic_profiles
+from incline.elastic import response_profiles
+from incline.elastic.fit import SlabModel, synthetic_profiles
 
 T61 = np.linspace(-3.0, 3.0, 61)
 
@@ -19,7 +20,7 @@ T61 = np.linspace(-3.0, 3.0, 61)
 CASES = {
     **{f"table1_{prep}{int(alpha)}": {**table1_parameters(alpha, prep), "depth": 1.0}
        for alpha, prep in ((0.0, "GG"), (0.0, "RL"), (0.0, "AV"), (20.0, "GG"), (20.0, "AV"))},
-    "tau60_depth0.9": dict(tau=60.0, R=0.55, T=0.6, nu21=0.15, depth=0.9),
+    "tau60_depth0.9_wF": dict(tau=60.0, R=0.55, T=0.6, nu21=0.15, depth=0.9, w_F=0.18),
     "tau88_distinct": dict(tau=88.0, R=1.1, T=0.7, nu21=0.25, depth=1.0),
 }
 
@@ -40,6 +41,7 @@ def fits():
 @pytest.mark.parametrize("name", list(CASES))
 def test_recovers_known_material(fits, name):
     p, f = fits[name]
+    p = {k: v for k, v in p.items() if k != "w_F"}
     assert angle_diff(float(f["tau"]), p["tau"]) <= 2.0
     assert float(f["R"]) == pytest.approx(p["R"], rel=0.03)
     assert float(f["T"]) == pytest.approx(p["T"], rel=0.03)
@@ -74,13 +76,26 @@ def test_output_dataset_layout(fits):
 
 def test_global_minimum_over_a_multimodal_delta_tau(fits):
     # Delta(tau) has a secondary minimum for these data; the fit must pick the deeper
-    for name in ("table1_GG20", "tau60_depth0.9", "table1_GG0"):
+    for name in ("table1_GG20", "tau60_depth0.9_wF", "table1_GG0"):
         p, f = fits[name]
         d = f["Delta_tau"].values
         local_minima = [i for i in range(180) if d[i] <= d[i - 1] and d[i] <= d[(i + 1) % 180]]
         assert len(local_minima) >= 1
         assert float(f["Delta_min"]) <= d.min() + 1e-12
         assert angle_diff(float(f["tau"]), p["tau"]) <= 2.0
+
+
+def test_fit_model_matches_response_profiles():
+    # the fit's looser, cached quadrature against the public function (1e-10): the
+    # truncation e^-20 and 14 rad panels leave ~1e-8 of the peak
+    kw = dict(tau=66.0, R=0.76, T=0.49, nu21=0.17)
+    for depth, w_F in ((1.0, 0.0), (0.9, 0.18)):
+        m = SlabModel((0.0, -60.0), T61, depth, w_F).profiles(**kw)
+        for i, th in enumerate((0.0, -60.0)):
+            ref = response_profiles(T61, theta=th, depth=depth, w_F=w_F, **kw)
+            peak = np.abs(ref["nn"]).max()
+            for j, c in enumerate(("nn", "tn", "tt")):
+                assert np.abs(m[i, j] - ref[c]).max() < 1e-7 * peak
 
 
 def _good():

@@ -2,7 +2,9 @@
 
 Input: a Profiles dataset (CONVENTIONS.md): ``sigma(theta, component, t)`` and
 ``sigma_std(theta, component, t)`` in units of F0 / h against t / h, attributes ``depth``
-(units of h) and ``n_loads``. The fit minimizes
+(units of h) and ``n_loads``, and optionally ``w_F`` (units of h, default 0): the standard
+deviation of a Gaussian smoothing of the profiles along t (the coarse graining), which for
+a linear model is the same as a Gaussian load of that width. The fit minimizes
 
     Delta = sqrt( (1/N_p) sum_{ij, theta} sum_k ((sigma_num - sigma_elas) / dsigma)^2 )
 
@@ -96,7 +98,10 @@ def _profiles_arrays(ds: xr.Dataset):
     n_loads = float(ds.attrs.get("n_loads", float("nan")))
     if not (np.isfinite(n_loads) and n_loads >= 1):
         raise ValueError(f"n_loads attribute must be a count >= 1, got {ds.attrs.get('n_loads')!r}")
-    return theta, t, s, d, depth, n_loads
+    w_F = float(ds.attrs.get("w_F", 0.0))
+    if not (np.isfinite(w_F) and w_F >= 0):
+        raise ValueError(f"w_F attribute {w_F} must be >= 0 (units of h)")
+    return theta, t, s, d, depth, n_loads, w_F
 
 
 # ---------------------------------------------------------------- forward model on a grid
@@ -107,9 +112,10 @@ class SlabModel:
     levels (factors 2^(1/4)) so that the phase matrices cos(q t), sin(q t) are reused.
     """
 
-    def __init__(self, theta, t, depth, cache=24):
+    def __init__(self, theta, t, depth, w_F=0.0, cache=24):
         self.t = np.asarray(t, dtype=float)
         self.depth = float(depth)
+        self.w_F = float(w_F)
         th = np.radians(np.asarray(theta, dtype=float))
         self.cs = np.stack([np.cos(th), np.sin(th)])          # (2, Ntheta)
         self.t_max = float(np.max(np.abs(self.t)))
@@ -130,11 +136,13 @@ class SlabModel:
             self._cache.move_to_end(key)
             return self._cache[key]
         kmax, omega = 2.0 ** (lk / 4), 2.0 ** (lo / 4)
+        if self.w_F > 0:
+            kmax = min(kmax, math.sqrt(2 * FIT_DECAY_CUTOFF) / self.w_F)
         n = int(min(MAX_PANELS, max(MIN_PANELS, math.ceil(kmax * omega / FIT_PANEL_PHASE))))
         half = 0.5 * kmax / n
         mid = (np.arange(n) + 0.5) * 2 * half
         nodes = (mid[:, None] + half * _GL_X[None, :]).ravel()
-        weights = np.tile(half * _GL_W, n) / np.pi
+        weights = np.tile(half * _GL_W, n) / np.pi * np.exp(-0.5 * (self.w_F * nodes) ** 2)
         x = np.outer(nodes, self.t)
         entry = (nodes, weights, np.cos(x), np.sin(x))
         self._cache[key] = entry
@@ -288,8 +296,8 @@ def fit_profiles(profiles: xr.Dataset, *, map_size: int = MAP_SIZE) -> xr.Datase
     best tau and nu21 (Fig. 3a; NaN where (R, T, nu21) is not a material); and the model
     profiles ``sigma_fit(theta, component, t)``. Raises ValueError for bad input.
     """
-    theta, t, sigma, std, depth, n_loads = _profiles_arrays(profiles)
-    model = SlabModel(theta, t, depth)
+    theta, t, sigma, std, depth, n_loads, w_F = _profiles_arrays(profiles)
+    model = SlabModel(theta, t, depth, w_F)
     obj = _Objective(model, sigma, std)
     tau_grid, X, D = _search(obj)
     j = int(np.argmin(D))
@@ -359,7 +367,7 @@ def fit_profiles(profiles: xr.Dataset, *, map_size: int = MAP_SIZE) -> xr.Datase
                         attrs(one, "fitted elastic profile sigma_ij h / F0"))
     out.attrs.update({
         "title": "orthotropic elastic fit of stress-response profiles",
-        "depth": depth, "n_loads": n_loads, "n_points_per_profile": t.size,
+        "depth": depth, "w_F": w_F, "n_loads": n_loads, "n_points_per_profile": t.size,
         "uncertainty_method": "curvature of chi^2 (Gauss-Newton), errors of the mean "
                               "sigma_std/sqrt(n_loads), scaled by reduced chi^2 when > 1",
         "n_model_evaluations": model.n_eval,
@@ -371,7 +379,7 @@ def fit_profiles(profiles: xr.Dataset, *, map_size: int = MAP_SIZE) -> xr.Datase
 
 
 def synthetic_profiles(*, tau, R, T, nu21, theta=(0.0, -60.0, 60.0), t=None, depth=1.0,
-                       rel_std=0.3, n_loads=120, seed=0) -> xr.Dataset:
+                       w_F=0.0, rel_std=0.3, n_loads=120, seed=0) -> xr.Dataset:
     """A Profiles dataset made by the forward model, with noise of an ensemble mean.
 
     sigma_std = rel_std * (largest |sigma_nn|), the same for every point (the spread of
@@ -382,7 +390,7 @@ def synthetic_profiles(*, tau, R, T, nu21, theta=(0.0, -60.0, 60.0), t=None, dep
         t = np.linspace(-3.0, 3.0, 61)
     t = np.asarray(t, dtype=float)
     theta = np.asarray(theta, dtype=float)
-    model = SlabModel(theta, t, depth)
+    model = SlabModel(theta, t, depth, w_F)
     clean = model.profiles(tau, R, T, nu21)
     std = np.full_like(clean, rel_std * np.abs(clean[:, 0, :]).max())
     rng = np.random.default_rng(seed)
@@ -394,5 +402,6 @@ def synthetic_profiles(*, tau, R, T, nu21, theta=(0.0, -60.0, 60.0), t=None, dep
         coords={"theta": ("theta", theta, attrs("degree", "overload angle from +n towards +t")),
                 "component": ("component", list(COMPONENTS), {"long_name": "stress component"}),
                 "t": ("t", t, attrs("1", "tangential position t/h from the load point"))},
-        attrs={"h": 1.0, "depth": float(depth), "n_loads": int(n_loads), "n_layers": 10,
+        attrs={"h": 1.0, "depth": float(depth), "w_F": float(w_F), "n_loads": int(n_loads),
+               "n_layers": 10,
                "synthetic": f"tau={tau} R={R} T={T} nu21={nu21} seed={seed}"})
