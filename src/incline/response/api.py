@@ -34,7 +34,7 @@ from .profiles import (STRIP_B, T_OVER_H, bottom_strip, per_load_dataset, period
                        profile_points, strip_profiles)
 
 METHODS = ("linear", "dynamic")
-DYNAMIC_COUNTS = ("n_opened", "n_closed", "n_slid")
+DYNAMIC_COUNTS = ("n_opened", "n_closed", "n_slid", "steps", "static")
 
 
 def _dynamic_module():
@@ -95,10 +95,40 @@ def _state_contacts(state, ys, L):
     return c, tn_components(fx, fy)
 
 
+def _dynamic_profiles(res, ds, contacts, f0, t_load, t_over_h, h, strip, w, b, ys, L):
+    """Strip profiles and period integrals of relaxed states ``res[g][m]`` minus the static
+    layer (see the module docstring for the two accepted forms)."""
+    G, T = len(res), len(res[0])
+    sigma = np.empty((G, T, 3, np.size(t_over_h)))
+    sums = np.empty((2, G, T))
+    info = {k: np.full((G, T), -1, np.int64) for k in DYNAMIC_COUNTS}
+    dn = strip["depth_n"]
+    for g in range(G):
+        pts = profile_points(t_load[g], t_over_h, h)
+        before = strip_profiles(contacts, *f0, pts, dn, w=w, b=b)
+        sb = np.asarray(period_integrals(contacts, *f0, t_load[g], dn, w=w, b=b))
+        for m in range(T):
+            st = res[g][m]
+            if "dfn" in st:
+                d_t, d_n = tn_components(*force_vectors(ds["nx"].values, ds["ny"].values,
+                                                        np.asarray(st["dfn"]), np.asarray(st["dft"])))
+                sigma[g, m] = strip_profiles(contacts, d_t, d_n, pts, dn, w=w, b=b)
+                sums[:, g, m] = period_integrals(contacts, d_t, d_n, t_load[g], dn, w=w, b=b)
+            else:
+                c1, f1 = _state_contacts(st, ys, L)
+                sigma[g, m] = strip_profiles(c1, *f1, pts, dn, w=w, b=b) - before
+                sums[:, g, m] = np.asarray(period_integrals(c1, *f1, t_load[g], dn, w=w, b=b)) - sb
+            for k, v in dict(st.get("diagnostics", {}) or {}).items():
+                if k in DYNAMIC_COUNTS:
+                    info[k][g, m] = int(v)
+    return sigma, sums, info
+
+
 def respond(layer_ds, thetas=(0.0, -60.0, 60.0), n_loads=DEFAULT_N_LOADS, *, method="linear",
             seed=None, w=COARSE_GRAINING_W, F0=DEFAULT_F0, t_over_h=T_OVER_H, strip_b=STRIP_B,
             eps=QUASI_SLIDING_EPS, reg=REGULARISATION, surface_tol=SURFACE_TOL,
-            load_grains=None, store_forces=False, slip_iterations=0, **dynamic_kwargs):
+            load_grains=None, store_forces=False, slip_iterations=0, dynamic_symmetric=False,
+            **dynamic_kwargs):
     """Per-load bottom profiles of one layer (see :mod:`.profiles` for depth and kernel).
 
     Parameters: ``thetas`` overload angles (degrees); ``n_loads`` load points
@@ -109,7 +139,10 @@ def respond(layer_ds, thetas=(0.0, -60.0, 60.0), n_loads=DEFAULT_N_LOADS, *, met
     ``eps`` quasi-sliding threshold; ``reg`` regularisation of the linear solve;
     ``store_forces`` keeps the per-contact force changes ``dfn``, ``dft`` (static frame);
     ``slip_iterations > 0`` (linear method) applies the Coulomb active-set correction of
-    :meth:`.linear.LinearResponse.solve_coulomb` per load and angle (then not linear in F0).
+    :meth:`.linear.LinearResponse.solve_coulomb` per load and angle (then not linear in F0);
+    ``dynamic_symmetric`` (dynamic method) relaxes with +F0 and -F0 and takes half the
+    difference of the relaxed states: the static layer's own residual imbalance (and any
+    drift during the relaxation) cancels, as does the even part of the non-linearity.
 
     A layer whose outcome is not ``static`` gives a dataset with no load and its outcome.
     """
@@ -171,32 +204,20 @@ def respond(layer_ds, thetas=(0.0, -60.0, 60.0), n_loads=DEFAULT_N_LOADS, *, met
                                           strip["depth_n"], w=w, b=strip_b)
     else:
         mod = _dynamic_module()
-        res = mod.respond_dynamic(ds, loads, thetas, F0, **dynamic_kwargs)
-        info_arr = {k: np.full((G, T), -1, np.int64) for k in DYNAMIC_COUNTS}
-        extra = {}
-        for g in range(G):
-            pts = profile_points(t_load[g], t_over_h, h)
-            before = strip_profiles(contacts, f_t0, f_n0, pts, strip["depth_n"], w=w, b=strip_b)
-            sb = period_integrals(contacts, f_t0, f_n0, t_load[g], strip["depth_n"], w=w, b=strip_b)
-            for m in range(T):
-                st = res[g][m]
-                if "dfn" in st:
-                    fx, fy = force_vectors(ds["nx"].values, ds["ny"].values,
-                                           np.asarray(st["dfn"]), np.asarray(st["dft"]))
-                    dt_, dn_ = tn_components(fx, fy)
-                    sigma[g, m] = strip_profiles(contacts, dt_, dn_, pts, strip["depth_n"], w=w, b=strip_b)
-                    sums[:, g, m] = period_integrals(contacts, dt_, dn_, t_load[g],
-                                                     strip["depth_n"], w=w, b=strip_b)
-                else:
-                    c1, (ft1, fn1) = _state_contacts(st, ys, L)
-                    sigma[g, m] = strip_profiles(c1, ft1, fn1, pts, strip["depth_n"], w=w, b=strip_b) - before
-                    sa = period_integrals(c1, ft1, fn1, t_load[g], strip["depth_n"], w=w, b=strip_b)
-                    sums[:, g, m] = np.asarray(sa) - np.asarray(sb)
-                for k, v in dict(st.get("diagnostics", {}) or {}).items():
-                    if k in DYNAMIC_COUNTS:
-                        info_arr[k][g, m] = int(v)
-        info = {k: (f"contacts {k[2:]} during the relaxation (-1: not reported)", "1", v)
-                for k, v in info_arr.items()}
+        prof = lambda res: _dynamic_profiles(res, ds, contacts, (f_t0, f_n0), t_load, t_over_h,
+                                             h, strip, w, strip_b, ys, L)
+        sigma, sums, info_arr = prof(mod.respond_dynamic(ds, loads, thetas, F0, **dynamic_kwargs))
+        if dynamic_symmetric:
+            s_m, sums_m, _ = prof(mod.respond_dynamic(ds, loads, thetas, -F0, **dynamic_kwargs))
+            sigma = 0.5 * (sigma - s_m)
+            sums = 0.5 * (sums - sums_m)
+        extra = {"dynamic_symmetric": int(bool(dynamic_symmetric))}
+        long = {"n_opened": "contacts opened during the relaxation",
+                "n_closed": "contacts closed during the relaxation",
+                "n_slid": "contacts that reached the Coulomb limit during the relaxation",
+                "steps": "DEM steps of the relaxation",
+                "static": "1 if the relaxation met the static criterion"}
+        info = {k: (long[k] + " (-1: not reported; +F0 run)", "1", v) for k, v in info_arr.items()}
     info["sum_nn"] = ("integral over one period of bottom sigma_nn dt, / F0 (expected cos theta)",
                       "1", sums[0] / F0)
     info["sum_tn"] = ("integral over one period of bottom sigma_tn dt, / F0 (expected sin theta)",
