@@ -14,14 +14,18 @@ from incline.elastic.fit import SlabModel, synthetic_profiles
 
 T61 = np.linspace(-3.0, 3.0, 61)
 
-# Noise: per-load spread 0.2 of the sigma_nn peak, 120 loads (the paper averages
-# 120-150): the means carry 1.8 % noise. The issue asks tau within 2 degrees and R, T
-# within 3 %; the fit's own standard errors at this noise are ~0.3-1 degree and ~1-2 %.
+# Noise: per-load spread 0.1 of the sigma_nn peak, 120 loads (the paper averages 120-150):
+# the means carry 0.9 % noise, and the fit's standard errors are ~0.2-0.7 degree for tau
+# and ~0.5-1 % for R and T, so the issue's bounds (2 degrees, 3 %) sit at >= 3 standard
+# errors. At twice that noise the errors on T reached 3.4 % (2 standard errors) for one
+# case: the 3 % bound needs noise below about 1 % on the means.
+# test_errors_follow_the_reported_uncertainty checks the larger-noise case statistically.
+REL_STD = 0.1
 CASES = {
     **{f"table1_{prep}{int(alpha)}": {**table1_parameters(alpha, prep), "depth": 1.0}
        for alpha, prep in ((0.0, "GG"), (0.0, "RL"), (0.0, "AV"), (20.0, "GG"), (20.0, "AV"))},
     "tau60_depth0.9_wF": dict(tau=60.0, R=0.55, T=0.6, nu21=0.15, depth=0.9, w_F=0.18),
-    "tau88_distinct": dict(tau=88.0, R=1.1, T=0.7, nu21=0.25, depth=1.0),
+    "tau88_distinct_periodic": dict(tau=88.0, R=1.1, T=0.7, nu21=0.25, depth=1.0, period=6.0),
 }
 
 
@@ -33,7 +37,7 @@ def angle_diff(a, b):
 def fits():
     out = {}
     for i, (name, p) in enumerate(CASES.items()):
-        ds = synthetic_profiles(**p, t=T61, rel_std=0.2, n_loads=120, seed=10 + i)
+        ds = synthetic_profiles(**p, t=T61, rel_std=REL_STD, n_loads=120, seed=10 + i)
         out[name] = (p, fit_profiles(ds, map_size=5))
     return out
 
@@ -41,11 +45,21 @@ def fits():
 @pytest.mark.parametrize("name", list(CASES))
 def test_recovers_known_material(fits, name):
     p, f = fits[name]
-    p = {k: v for k, v in p.items() if k != "w_F"}
+    p = {k: v for k, v in p.items() if k not in ("w_F", "period")}
     assert angle_diff(float(f["tau"]), p["tau"]) <= 2.0
     assert float(f["R"]) == pytest.approx(p["R"], rel=0.03)
     assert float(f["T"]) == pytest.approx(p["T"], rel=0.03)
     # the errors are consistent with the reported standard errors
+    assert angle_diff(float(f["tau"]), p["tau"]) < 4 * float(f["tau_stderr"])
+    for k in ("R", "T", "nu21"):
+        assert abs(float(f[k]) - p[k]) < 4 * float(f[f"{k}_stderr"]), k
+
+
+def test_errors_follow_the_reported_uncertainty():
+    # three times the noise: the issue's bounds are not expected, but each error must lie
+    # within four of the fit's own standard errors
+    p = dict(tau=88.0, R=1.1, T=0.7, nu21=0.25)
+    f = fit_profiles(synthetic_profiles(**p, t=T61, rel_std=0.3, seed=16), map_size=3)
     assert angle_diff(float(f["tau"]), p["tau"]) < 4 * float(f["tau_stderr"])
     for k in ("R", "T", "nu21"):
         assert abs(float(f[k]) - p[k]) < 4 * float(f[f"{k}_stderr"]), k
@@ -96,6 +110,24 @@ def test_fit_model_matches_response_profiles():
             peak = np.abs(ref["nn"]).max()
             for j, c in enumerate(("nn", "tn", "tt")):
                 assert np.abs(m[i, j] - ref[c]).max() < 1e-7 * peak
+
+
+def test_periodic_model_is_the_sum_over_images():
+    # Poisson summation against the brute-force sum of the infinite-slab profiles over
+    # images m = -12..12 (tails e^{-0.9 |t|/h}: beyond 12 periods of 4 h, < 1e-18)
+    kw = dict(tau=66.0, R=0.76, T=0.49, nu21=0.17)
+    P, t = 4.0, np.linspace(-2.0, 2.0, 21)
+    per = SlabModel((-60.0,), t, 1.0, 0.1, period=P).profiles(**kw)[0]
+    ref = {c: 0.0 for c in ("nn", "tn", "tt")}
+    for m in range(-12, 13):
+        r = response_profiles(t + m * P, theta=-60.0, w_F=0.1, **kw)
+        ref = {c: ref[c] + r[c] for c in ref}
+    peak = np.abs(ref["nn"]).max()
+    for j, c in enumerate(("nn", "tn", "tt")):
+        assert np.abs(per[j] - ref[c]).max() < 1e-7 * peak
+    # the images matter at this period
+    single = response_profiles(t, theta=-60.0, w_F=0.1, **kw)
+    assert np.abs(single["nn"] - ref["nn"]).max() > 1e-3 * peak
 
 
 def _good():

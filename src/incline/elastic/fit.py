@@ -4,7 +4,9 @@ Input: a Profiles dataset (CONVENTIONS.md): ``sigma(theta, component, t)`` and
 ``sigma_std(theta, component, t)`` in units of F0 / h against t / h, attributes ``depth``
 (units of h) and ``n_loads``, and optionally ``w_F`` (units of h, default 0): the standard
 deviation of a Gaussian smoothing of the profiles along t (the coarse graining), which for
-a linear model is the same as a Gaussian load of that width. The fit minimizes
+a linear model is the same as a Gaussian load of that width; and optionally ``L`` (with
+``h``, both in <d>): a periodic layer of period L, for which the model is the sum over
+images sigma(t + m L) (a Fourier series in q, exact), instead of the infinite slab. The fit minimizes
 
     Delta = sqrt( (1/N_p) sum_{ij, theta} sum_k ((sigma_num - sigma_elas) / dsigma)^2 )
 
@@ -101,7 +103,12 @@ def _profiles_arrays(ds: xr.Dataset):
     w_F = float(ds.attrs.get("w_F", 0.0))
     if not (np.isfinite(w_F) and w_F >= 0):
         raise ValueError(f"w_F attribute {w_F} must be >= 0 (units of h)")
-    return theta, t, s, d, depth, n_loads, w_F
+    period = None
+    if "L" in ds.attrs and "h" in ds.attrs:
+        period = float(ds.attrs["L"]) / float(ds.attrs["h"])
+        if not (np.isfinite(period) and period > 0):
+            raise ValueError(f"L / h = {period} must be positive")
+    return theta, t, s, d, depth, n_loads, w_F, period
 
 
 # ---------------------------------------------------------------- forward model on a grid
@@ -112,10 +119,11 @@ class SlabModel:
     levels (factors 2^(1/4)) so that the phase matrices cos(q t), sin(q t) are reused.
     """
 
-    def __init__(self, theta, t, depth, w_F=0.0, cache=24):
+    def __init__(self, theta, t, depth, w_F=0.0, period=None, cache=24):
         self.t = np.asarray(t, dtype=float)
         self.depth = float(depth)
         self.w_F = float(w_F)
+        self.period = None if period is None else float(period)
         th = np.radians(np.asarray(theta, dtype=float))
         self.cs = np.stack([np.cos(th), np.sin(th)])          # (2, Ntheta)
         self.t_max = float(np.max(np.abs(self.t)))
@@ -138,11 +146,20 @@ class SlabModel:
         kmax, omega = 2.0 ** (lk / 4), 2.0 ** (lo / 4)
         if self.w_F > 0:
             kmax = min(kmax, math.sqrt(2 * FIT_DECAY_CUTOFF) / self.w_F)
-        n = int(min(MAX_PANELS, max(MIN_PANELS, math.ceil(kmax * omega / FIT_PANEL_PHASE))))
-        half = 0.5 * kmax / n
-        mid = (np.arange(n) + 0.5) * 2 * half
-        nodes = (mid[:, None] + half * _GL_X[None, :]).ravel()
-        weights = np.tile(half * _GL_W, n) / np.pi * np.exp(-0.5 * (self.w_F * nodes) ** 2)
+        if self.period is not None:
+            # periodic layer: the sum over images sigma(t + m P) is, by Poisson summation,
+            # the Fourier series (1/P) sum_j beta(2 pi j / P) e^{2 pi i j t / P}
+            dk = 2 * math.pi / self.period
+            nodes = dk * np.arange(int(math.ceil(kmax / dk)) + 1)
+            weights = np.full(nodes.size, dk / np.pi)
+            weights[0] *= 0.5
+        else:
+            n = int(min(MAX_PANELS, max(MIN_PANELS, math.ceil(kmax * omega / FIT_PANEL_PHASE))))
+            half = 0.5 * kmax / n
+            mid = (np.arange(n) + 0.5) * 2 * half
+            nodes = (mid[:, None] + half * _GL_X[None, :]).ravel()
+            weights = np.tile(half * _GL_W, n) / np.pi
+        weights = weights * np.exp(-0.5 * (self.w_F * nodes) ** 2)
         x = np.outer(nodes, self.t)
         entry = (nodes, weights, np.cos(x), np.sin(x))
         self._cache[key] = entry
@@ -238,17 +255,18 @@ def _search(obj: _Objective):
     start = int(coarse[i0])
     X[start], D[start] = obj.fit_at_tau(coarse[i0], best_c[i0][0])
     for direction in (+1, -1):
-        prev = X[start]
+        prev, before = X[start], X[start]
         for k in range(1, 91 if direction > 0 else 90):
             j = (start + direction * k) % 180
             near = int(round(j / COARSE_STEP)) % len(coarse)
-            cands = [obj.fit_at_tau(tau_grid[j], prev, max_nfev=30, tol=SWEEP_TOL)]
+            guess = _clip(2 * prev - before)        # linear extrapolation along tau
+            cands = [obj.fit_at_tau(tau_grid[j], guess, max_nfev=30, tol=SWEEP_TOL)]
             # the nearest coarse optimum, if it is in a better basin than the warm start
             alt = best_c[near][0]
             if obj.delta(tau_grid[j], *_to_material(alt)) < cands[0][1]:
                 cands.append(obj.fit_at_tau(tau_grid[j], alt, max_nfev=30, tol=SWEEP_TOL))
             X[j], D[j] = min(cands, key=lambda f: f[1])
-            prev = X[j]
+            prev, before = X[j], prev
     return tau_grid, X, D
 
 
@@ -296,8 +314,8 @@ def fit_profiles(profiles: xr.Dataset, *, map_size: int = MAP_SIZE) -> xr.Datase
     best tau and nu21 (Fig. 3a; NaN where (R, T, nu21) is not a material); and the model
     profiles ``sigma_fit(theta, component, t)``. Raises ValueError for bad input.
     """
-    theta, t, sigma, std, depth, n_loads, w_F = _profiles_arrays(profiles)
-    model = SlabModel(theta, t, depth, w_F)
+    theta, t, sigma, std, depth, n_loads, w_F, period = _profiles_arrays(profiles)
+    model = SlabModel(theta, t, depth, w_F, period)
     obj = _Objective(model, sigma, std)
     tau_grid, X, D = _search(obj)
     j = int(np.argmin(D))
@@ -367,7 +385,8 @@ def fit_profiles(profiles: xr.Dataset, *, map_size: int = MAP_SIZE) -> xr.Datase
                         attrs(one, "fitted elastic profile sigma_ij h / F0"))
     out.attrs.update({
         "title": "orthotropic elastic fit of stress-response profiles",
-        "depth": depth, "w_F": w_F, "n_loads": n_loads, "n_points_per_profile": t.size,
+        "depth": depth, "w_F": w_F, "n_loads": n_loads,
+        "period_over_h": period if period is not None else "none (infinite slab)", "n_points_per_profile": t.size,
         "uncertainty_method": "curvature of chi^2 (Gauss-Newton), errors of the mean "
                               "sigma_std/sqrt(n_loads), scaled by reduced chi^2 when > 1",
         "n_model_evaluations": model.n_eval,
@@ -379,7 +398,7 @@ def fit_profiles(profiles: xr.Dataset, *, map_size: int = MAP_SIZE) -> xr.Datase
 
 
 def synthetic_profiles(*, tau, R, T, nu21, theta=(0.0, -60.0, 60.0), t=None, depth=1.0,
-                       w_F=0.0, rel_std=0.3, n_loads=120, seed=0) -> xr.Dataset:
+                       w_F=0.0, period=None, rel_std=0.3, n_loads=120, seed=0) -> xr.Dataset:
     """A Profiles dataset made by the forward model, with noise of an ensemble mean.
 
     sigma_std = rel_std * (largest |sigma_nn|), the same for every point (the spread of
@@ -390,7 +409,7 @@ def synthetic_profiles(*, tau, R, T, nu21, theta=(0.0, -60.0, 60.0), t=None, dep
         t = np.linspace(-3.0, 3.0, 61)
     t = np.asarray(t, dtype=float)
     theta = np.asarray(theta, dtype=float)
-    model = SlabModel(theta, t, depth, w_F)
+    model = SlabModel(theta, t, depth, w_F, period)
     clean = model.profiles(tau, R, T, nu21)
     std = np.full_like(clean, rel_std * np.abs(clean[:, 0, :]).max())
     rng = np.random.default_rng(seed)
@@ -404,4 +423,5 @@ def synthetic_profiles(*, tau, R, T, nu21, theta=(0.0, -60.0, 60.0), t=None, dep
                 "t": ("t", t, attrs("1", "tangential position t/h from the load point"))},
         attrs={"h": 1.0, "depth": float(depth), "w_F": float(w_F), "n_loads": int(n_loads),
                "n_layers": 10,
-               "synthetic": f"tau={tau} R={R} T={T} nu21={nu21} seed={seed}"})
+               "synthetic": f"tau={tau} R={R} T={T} nu21={nu21} seed={seed}",
+               **({"L": float(period)} if period is not None else {})})

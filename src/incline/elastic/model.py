@@ -188,7 +188,7 @@ def _solve2(a, b):
     inv = np.empty_like(a)
     inv[:, 0, 0], inv[:, 1, 1] = a[:, 1, 1], a[:, 0, 0]
     inv[:, 0, 1], inv[:, 1, 0] = -a[:, 0, 1], -a[:, 1, 0]
-    return np.einsum("kij,kjl->kil", inv / det[:, None, None], b)
+    return (inv / det[:, None, None]) @ b
 
 
 def transfer(slab: Slab, kappa, depth):
@@ -214,12 +214,12 @@ def transfer(slab: Slab, kappa, depth):
     C = top[3:5, 1].transpose(1, 0, 2)               # rows bottom-t, bottom-n at n = h
     D = bot[3:5, 1].transpose(1, 0, 2)
     DiC = _solve2(D, C)                              # (K, 2, 2)
-    S = A - np.einsum("kij,kjl->kil", B, DiC)
+    S = A - B @ DiC
     eye = np.broadcast_to(np.eye(2, dtype=complex), (len(kappa), 2, 2))
     xt = _solve2(S, eye)                             # (K, 2, 2): loads in columns
-    xb = -np.einsum("kij,kjl->kil", DiC, xt)
-    return (np.einsum("ckj,kjl->ckl", top[0:3, 2], xt)
-            + np.einsum("ckj,kjl->ckl", bot[0:3, 2], xb))
+    xb = -(DiC @ xt)
+    # (3, K, 1, 2) @ (K, 2, 2): stacked 2x2 products (matmul: no BLAS threads at this size)
+    return (top[0:3, 2][:, :, None, :] @ xt[None] + bot[0:3, 2][:, :, None, :] @ xb[None])[:, :, 0, :]
 
 
 def quadrature(slab: Slab, depth, t_max, w_F=0.0):
