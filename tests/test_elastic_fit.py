@@ -89,14 +89,19 @@ def test_output_dataset_layout(fits):
 
 
 def test_global_minimum_over_a_multimodal_delta_tau(fits):
-    # Delta(tau) has a secondary minimum for these data; the fit must pick the deeper
-    for name in ("table1_GG20", "tau60_depth0.9_wF", "table1_GG0"):
+    # Nearly isotropic moduli (T ~ 0.8-0.9, R != sqrt(T)) give Delta(tau) a minimum every
+    # ~45 degrees (measured: AV alpha=20 minima at 4, 49, 94, 139 deg, depths 0.280,
+    # 0.280, 0.269, 0.280); the fit must pick the deepest, at the true tau.
+    for name in ("table1_AV20", "table1_GG0"):
         p, f = fits[name]
         d = f["Delta_tau"].values
-        local_minima = [i for i in range(180) if d[i] <= d[i - 1] and d[i] <= d[(i + 1) % 180]]
-        assert len(local_minima) >= 1
+        minima = [i for i in range(180) if d[i] < d[i - 1] and d[i] <= d[(i + 1) % 180]]
+        assert len(minima) >= 3, minima
+        assert min(angle_diff(minima[0], m) for m in minima[1:]) > 20
         assert float(f["Delta_min"]) <= d.min() + 1e-12
         assert angle_diff(float(f["tau"]), p["tau"]) <= 2.0
+        second = sorted(d[minima])[1]
+        assert second > float(f["Delta_min"])       # a distinct, worse local minimum
 
 
 def test_fit_model_matches_response_profiles():
