@@ -106,3 +106,21 @@ def test_critical_angle_interpolation_and_width():
     assert ds.static_fraction.sel(prep="GG", alpha=20.0) == 0.75
     assert float(ds.alpha_c.sel(prep="GG")) == pytest.approx(20.0 + 0.25 / 0.75)
     assert float(ds.transition_width.sel(prep="GG")) == pytest.approx(2.0)
+
+
+@pytest.mark.parametrize("prep,stage", [("RL", "rl_natural"), ("AV", "av_flowed"), ("GG", "gg_drops")])
+def test_killed_preparation_resumes_from_checkpoint_bit_for_bit(tmp_path, prep, stage):
+    from incline.prepare import prepare_to_file
+    from incline.prepare.checkpoint import StopAfterStage
+    cfg = PrepareConfig(prep=prep, alpha=5.0, n_grains=N, seed=7, gg_checkpoint_every=50)
+    ref = prepare_to_file(cfg, tmp_path / "ref.nc")
+    out = tmp_path / "layer.nc"
+    with pytest.raises(StopAfterStage):
+        prepare_to_file(cfg, out, stop_after=stage)
+    assert (tmp_path / "layer.nc.ckpt.nc").exists() and not out.exists()
+    prepare_to_file(cfg, out)
+    assert not (tmp_path / "layer.nc.ckpt.nc").exists()
+    a, b = read_netcdf(ref), read_netcdf(out)
+    for v in ("x", "y", "vx", "vy", "w", "fn", "ft", "contact_i", "contact_j"):
+        np.testing.assert_array_equal(a[v].values, b[v].values)
+    assert a.attrs["sim_time"] == b.attrs["sim_time"]

@@ -5,8 +5,11 @@ import dataclasses
 import logging
 import time as _time
 
+from pathlib import Path
+
 import numpy as np
 
+from .checkpoint import Checkpoint
 from ..dem.state import layer_dataset
 from ..io import attrs, write_netcdf
 from .measure import layer_measures
@@ -15,7 +18,7 @@ from .protocols import PROTOCOLS, PrepareConfig
 log = logging.getLogger("incline.prepare")
 
 
-def prepare_layer(cfg: PrepareConfig):
+def prepare_layer(cfg: PrepareConfig, checkpoint=None):
     """Run the protocol of ``cfg`` (validated first) and return the Layer dataset.
 
     Attributes added to the Layer dataset: the measured h, phi_bulk, phi_layer, Z_bulk,
@@ -25,7 +28,7 @@ def prepare_layer(cfg: PrepareConfig):
     cfg.validate()
     rng = np.random.default_rng(cfg.seed)
     t0 = _time.perf_counter()
-    sim, outcome, info = PROTOCOLS[cfg.prep](cfg, rng)
+    sim, outcome, info = PROTOCOLS[cfg.prep](cfg, rng, checkpoint)
     wall = _time.perf_counter() - t0
     c = sim.contacts()
     meas = layer_measures(sim.x, sim.y, sim.radius, sim.fixed, sim.L, c["i"], c["j"])
@@ -43,8 +46,14 @@ def prepare_layer(cfg: PrepareConfig):
     return ds
 
 
-def prepare_to_file(cfg: PrepareConfig, out, config=None):
-    ds = prepare_layer(cfg)
-    # wall_time differs between runs: keep it out of the bit-compared data (attribute only)
-    return write_netcdf(ds, out, config=config or dataclasses.asdict(cfg), prep=cfg.prep,
+def prepare_to_file(cfg: PrepareConfig, out, config=None, stop_after=None):
+    """Prepare and write the layer; resumes from ``<out>.ckpt.nc`` if a killed run left one
+    (see :mod:`.checkpoint`). wall_time is an attribute, never a data variable."""
+    cfgd = dataclasses.asdict(cfg)
+    out = Path(out)
+    ckpt = Checkpoint(out.with_name(out.name + ".ckpt.nc"), cfgd, stop_after=stop_after)
+    ds = prepare_layer(cfg, checkpoint=ckpt)
+    path = write_netcdf(ds, out, config=config or cfgd, prep=cfg.prep,
                         alpha=float(cfg.alpha), seed=int(cfg.seed))
+    ckpt.clear()
+    return path

@@ -92,6 +92,7 @@ class PrepareConfig:
     gg_hold_time: float = 0.2
     gg_max_drop_time: float = 50.0
     gg_scheme: str = "local"
+    gg_checkpoint_every: int = 200
 
     def validate(self):
         """One clear error naming the field and its allowed range, before any simulation."""
@@ -161,32 +162,31 @@ def _lattice(n, L, pitch, y0):
     return (k % ncol + 0.5) * (L / ncol), y0 + (k // ncol) * pitch
 
 
-def _settle(sim: Simulation, cfg: PrepareConfig, t_budget: float, gamma_from_start: bool,
-            label: str):
-    """Let the protocol's dynamics run until KE/grain < ke_switch (unless gamma_from_start),
-    then quench with global damping until static. Returns outcome and timings."""
-    crit = cfg.criterion()
-    t0 = sim.time
-    info = {}
-    if not gamma_from_start:
-        chunk = 2000
-        last = _time.monotonic()
-        nmob = max(1, int(np.sum(sim.fixed == 0)))
-        while sim.time - t0 < t_budget - 0.5 * sim.dt:
-            sim.run(min(chunk, int(round((t_budget - (sim.time - t0)) / sim.dt))))
-            ke = sim.kinetic_energy() / nmob
-            if _time.monotonic() - last > 5.0:
-                log.info("%s: step %d  t %.1f  KE/grain %.3g", label, sim.step, sim.time, ke)
-                last = _time.monotonic()
-            if ke < cfg.ke_switch:
-                break
-        info["t_switch"] = sim.time - t0
-    remaining = t_budget - (sim.time - t0)
-    outcome = "flowing"
-    if remaining > 0:
-        outcome = sim.run_to_static(remaining, gamma=cfg.gamma_relax, criterion=crit, label=label)
-    info["t_settle"] = sim.time - t0
-    return outcome, info
+def _natural(sim: Simulation, cfg: PrepareConfig, t_budget: float, label: str) -> dict:
+    """The protocol's own dynamics (contact damping only) until KE/grain < ke_switch or
+    t_budget. Chunks end on global step multiples, so a resumed run matches."""
+    chunk = 2000
+    last = _time.monotonic()
+    nmob = max(1, int(np.sum(sim.fixed == 0)))
+    t_end = t_budget
+    while sim.time < t_end - 0.5 * sim.dt:
+        n = min(chunk - sim.step % chunk, int(round((t_end - sim.time) / sim.dt)))
+        sim.run(n)
+        ke = sim.kinetic_energy() / nmob
+        if _time.monotonic() - last > 5.0:
+            log.info("%s: step %d  t %.1f  KE/grain %.3g", label, sim.step, sim.time, ke)
+            last = _time.monotonic()
+        if ke < cfg.ke_switch and sim.step % chunk == 0:
+            break
+    return {"t_switch": sim.time}
+
+
+def _quench(sim: Simulation, cfg: PrepareConfig, t_end: float, label: str):
+    """Global damping until static (outcome "static") or simulated time t_end ("flowing")."""
+    remaining = t_end - sim.time
+    if remaining <= 0.5 * sim.dt:
+        return "flowing"
+    return sim.run_to_static(remaining, gamma=cfg.gamma_relax, criterion=cfg.criterion(), label=label)
 
 
 def _mobile_disp(sim, x0):
@@ -194,29 +194,43 @@ def _mobile_disp(sim, x0):
 
 
 # --------------------------------------------------------------------------- protocols
-def prepare_rl(cfg: PrepareConfig, rng):
+def _rained(cfg: PrepareConfig, rng, alpha):
+    """Substrate and grains at rest on the flying lattice (RL start, also AV's)."""
     L, (xs, ys, rs, ms), d = _substrate_and_sizes(cfg, rng)
     x, y = _lattice(cfg.n_grains, L, cfg.rl_pitch, float(np.max(ys + rs)) + cfg.rl_y0)
-    sim = Simulation(np.r_[xs, x], np.r_[ys, y], np.r_[rs, d / 2],
-                     np.r_[ms, G.masses(d, cfg.size_dist, cfg.d_min, cfg.d_max)],
-                     np.r_[np.ones(len(xs)), np.zeros(cfg.n_grains)], L, cfg.model(), cfg.alpha)
-    x0 = sim.unwrapped_x()
-    outcome, info = _settle(sim, cfg, cfg.max_time, False, "RL")
-    info["mean_travel_L"] = _mobile_disp(sim, x0) / L
+    return Simulation(np.r_[xs, x], np.r_[ys, y], np.r_[rs, d / 2],
+                      np.r_[ms, G.masses(d, cfg.size_dist, cfg.d_min, cfg.d_max)],
+                      np.r_[np.ones(len(xs)), np.zeros(cfg.n_grains)], L, cfg.model(), alpha)
+
+
+def prepare_rl(cfg: PrepareConfig, rng, ckpt=None):
+    got = ckpt.load_sim("rl_natural") if ckpt else None
+    if got:
+        sim, info, arr = got
+        x0 = arr["x0"]
+    else:
+        sim = _rained(cfg, rng, cfg.alpha)
+        x0 = sim.unwrapped_x()
+        info = _natural(sim, cfg, cfg.max_time, "RL")
+        if ckpt:
+            ckpt.save_sim("rl_natural", sim, info, {"x0": x0})
+    outcome = _quench(sim, cfg, cfg.max_time, "RL")
+    info["t_settle"] = sim.time
+    info["mean_travel_L"] = _mobile_disp(sim, x0) / sim.L
     return sim, outcome, info
 
 
-def prepare_av(cfg: PrepareConfig, rng):
-    L, (xs, ys, rs, ms), d = _substrate_and_sizes(cfg, rng)
-    x, y = _lattice(cfg.n_grains, L, cfg.rl_pitch, float(np.max(ys + rs)) + cfg.rl_y0)
-    sim = Simulation(np.r_[xs, x], np.r_[ys, y], np.r_[rs, d / 2],
-                     np.r_[ms, G.masses(d, cfg.size_dist, cfg.d_min, cfg.d_max)],
-                     np.r_[np.ones(len(xs)), np.zeros(cfg.n_grains)], L, cfg.model(),
-                     cfg.av_flow_alpha)
+def prepare_av(cfg: PrepareConfig, rng, ckpt=None):
+    got = ckpt.load_sim("av_flowed") if ckpt else None
+    if got:
+        sim, info, arr = got
+        return _av_stop(sim, cfg, info, arr["x0"])
+    sim = _rained(cfg, rng, cfg.av_flow_alpha)
+    L = sim.L
     x0 = sim.unwrapped_x()
     last = _time.monotonic()
     while True:
-        sim.run(2000)
+        sim.run(2000 - sim.step % 2000)
         travel = _mobile_disp(sim, x0) / L
         if _time.monotonic() - last > 5.0:
             log.info("AV flow: t %.1f  mean travel %.2f L  KE/grain %.3g", sim.time, travel,
@@ -230,10 +244,17 @@ def prepare_av(cfg: PrepareConfig, rng):
                 f"{sim.time:.0f} time units; raise av_flow_alpha (it must exceed alpha_c)")
     info = {"flow_time": sim.time, "flow_travel_L": travel,
             "flow_ke_per_grain": sim.kinetic_energy() / cfg.n_grains}
+    if ckpt:
+        ckpt.save_sim("av_flowed", sim, info, {"x0": x0})
+    return _av_stop(sim, cfg, info, x0)
+
+
+def _av_stop(sim, cfg, info, x0):
+    """Tilt abruptly to alpha, then reduce the kinetic energy (global damping) until static."""
     sim.set_alpha(cfg.alpha)
-    outcome, inf2 = _settle(sim, cfg, cfg.max_time, True, "AV")
-    info.update(inf2)
-    info["mean_travel_L"] = _mobile_disp(sim, x0) / L
+    outcome = _quench(sim, cfg, sim.time + cfg.max_time, "AV")
+    info["t_settle"] = sim.time - info["flow_time"]
+    info["mean_travel_L"] = _mobile_disp(sim, x0) / sim.L
     return sim, outcome, info
 
 
@@ -289,6 +310,24 @@ class _GrainStore:
             sim._compute_forces(update_history=False)
         return sim
 
+    _ARRAYS = ("x", "y", "r", "m", "vx", "vy", "w", "img", "fixed")
+
+    def to_arrays(self):
+        out = {k: getattr(self, k)[:self.n] for k in self._ARRAYS}
+        keys = sorted(self.springs)
+        out["spring_i"] = np.array([k[0] for k in keys], np.int64)
+        out["spring_j"] = np.array([k[1] for k in keys], np.int64)
+        out["spring_xi"] = np.array([self.springs[k] for k in keys], float)
+        return out
+
+    def restore(self, arr):
+        n = len(arr["x"])
+        for k in self._ARRAYS:
+            getattr(self, k)[:n] = arr[k]
+        self.n = n
+        self.springs = {(int(a), int(b)): float(v)
+                        for a, b, v in zip(arr["spring_i"], arr["spring_j"], arr["spring_xi"])}
+
     def write_back(self, sim, idx, movable):
         """Copy the moved grains and the springs touching them back into the store."""
         mv = idx[movable]
@@ -304,7 +343,7 @@ class _GrainStore:
                 self.springs[(min(ga, gb), max(ga, gb))] = float(v)
 
 
-def prepare_gg(cfg: PrepareConfig, rng):
+def prepare_gg(cfg: PrepareConfig, rng, ckpt=None):
     L, (xs, ys, rs, ms), d = _substrate_and_sizes(cfg, rng)
     mass = G.masses(d, cfg.size_dist, cfg.d_min, cfg.d_max)
     xdrop = rng.uniform(0.0, L, cfg.n_grains)
@@ -315,7 +354,16 @@ def prepare_gg(cfg: PrepareConfig, rng):
     drops = []
     last = _time.monotonic()
     t_sim = 0.0
-    for k in range(cfg.n_grains):
+    k_start = 0
+    got = ckpt.load_arrays("gg_drops") if ckpt else None
+    if got:
+        arr, saved = got
+        store.restore(arr)
+        drops = [tuple(p) for p in arr["drops"]]
+        stats = {"drop_steps": list(arr["drop_steps"]), "drop_regions": saved["drop_regions"],
+                 "drop_unsettled": saved["drop_unsettled"]}
+        t_sim, k_start = saved["t_sim"], saved["k"] + 1
+    for k in range(k_start, cfg.n_grains):
         rn = 0.5 * d[k]
         yn = _drop_height(xdrop[k], rn, store.x[:store.n], store.y[:store.n], store.r[:store.n], L) + cfg.gg_gap
         g = store.add(xdrop[k], yn, rn, mass[k])
@@ -359,6 +407,12 @@ def prepare_gg(cfg: PrepareConfig, rng):
         if not settled:
             stats["drop_unsettled"] += 1
         stats["drop_steps"].append(steps)
+        if ckpt and (k + 1) % cfg.gg_checkpoint_every == 0 and k + 1 < cfg.n_grains:
+            arr = store.to_arrays()
+            arr.update(drops=np.asarray(drops), drop_steps=np.asarray(stats["drop_steps"], np.int64))
+            ckpt.save_arrays("gg_drops", arr, {"k": k, "t_sim": t_sim,
+                                               "drop_regions": stats["drop_regions"],
+                                               "drop_unsettled": stats["drop_unsettled"]})
         if _time.monotonic() - last > 5.0:
             log.info("GG: %d / %d grains dropped, simulated time %.1f", k + 1, cfg.n_grains, t_sim)
             last = _time.monotonic()
