@@ -16,6 +16,30 @@ from snakemake.utils import validate
 shell.prefix(f'set -euo pipefail; export PATH="{Path(sys.executable).parent}:$PATH"; ')
 
 
+
+
+def _typed(value):
+    """Numbers and booleans inside lists and mappings given with --config arrive as strings
+    (Snakemake reads them with YAML's BaseLoader): read them back as YAML scalars."""
+    if isinstance(value, dict):
+        return {k: _typed(v) for k, v in value.items()}
+    if isinstance(value, list):
+        return [_typed(v) for v in value]
+    if isinstance(value, str):
+        import yaml
+
+        try:
+            parsed = yaml.safe_load(value)
+        except yaml.YAMLError:
+            return value
+        return parsed if isinstance(parsed, (bool, int, float)) else value
+    return value
+
+
+for _key in list(config):
+    if isinstance(config[_key], (dict, list)):
+        config[_key] = _typed(config[_key])
+
 validate(config, "../schemas/config.schema.yaml", set_default=False)
 
 SCALE = config["scale"]
@@ -236,9 +260,14 @@ def collect_inputs(wildcards):
 
 
 def collect_options(input):
+    """The options of `incline collect` that depend on the layers' outcomes."""
+    keys = set(input.keys())
     opts = []
+    for name in ("profiles", "fits"):
+        if name in keys:
+            opts.append(" ".join([f"--{name}"] + list(input[name])))
     for name in ("snapshot", "sliding"):
-        if f"{name}_layer" in input.keys():
+        if f"{name}_layer" in keys:
             layer, micro = input[f"{name}_layer"], input[f"{name}_micro"]
             opts.append(f"--{name} {layer} {micro}")
     return " ".join(opts)

@@ -27,7 +27,7 @@ rule collect:
         thetas=" ".join(str(t) for t in P["thetas"]),
     shell:
         "incline collect --scale {params.scale} --preps {params.preps}"
-        " --outcomes {input.outcomes} --profiles {input.profiles} --fits {input.fits}"
+        " --outcomes {input.outcomes}"
         " --micro {input.micro} --alpha-c {input.alpha_c} {params.design}"
         " --out {output.summary} > {log} 2>&1"
 

@@ -183,9 +183,8 @@ $defs:
 
 properties:
   scale:
-    description: the named scale to run (a key of `scales`)
+    description: the named scale to run, a key of `scales` (smoke, small, paper, or one you add)
     type: string
-    enum: [smoke, small, paper]
     default: smoke
   scales:
     description: the named scales, each a full set of parameters (defaults from this schema)

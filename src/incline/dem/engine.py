@@ -17,6 +17,7 @@ layer is static when, for every mobile grain, |unbalanced force| < force_tol m g
 """
 from __future__ import annotations
 
+import contextlib
 import dataclasses
 import logging
 import math
@@ -163,6 +164,10 @@ class Simulation:
         self.n_rebuilds = getattr(self, "n_rebuilds", -1) + 1
 
     def _compute_forces(self, update_history: bool):
+        with self._threads():
+            self._compute_forces_now(update_history)
+
+    def _compute_forces_now(self, update_history: bool):
         bad = -np.ones(1, np.int64)
         m = self.model
         K.pair_forces(self.x, self.y, self.vx, self.vy, self.w, self.radius, self.pi, self.pj,
@@ -198,14 +203,21 @@ class Simulation:
         fewer than SERIAL_BELOW grains run on one thread (results do not depend on the
         number of threads: every force sum has a fixed order).
         """
-        if self.n < SERIAL_BELOW and numba.get_num_threads() > 1:
-            nt = numba.get_num_threads()
+        with self._threads():
+            return self._run(nsteps, gamma, criterion, _held)
+
+    @contextlib.contextmanager
+    def _threads(self):
+        """One thread for small systems (see SERIAL_BELOW), all threads otherwise."""
+        nt = numba.get_num_threads()
+        if self.n < SERIAL_BELOW and nt > 1:
             numba.set_num_threads(1)
             try:
-                return self._run(nsteps, gamma, criterion, _held)
+                yield
             finally:
                 numba.set_num_threads(nt)
-        return self._run(nsteps, gamma, criterion, _held)
+        else:
+            yield
 
     def _run(self, nsteps, gamma, criterion, _held):
         m = self.model

@@ -26,6 +26,7 @@ Time step: dt = dt_over_tc * t_c (default 1/50).
 from __future__ import annotations
 
 import dataclasses
+import functools
 import math
 
 from .. import config as C
@@ -37,8 +38,8 @@ def clamped_collision(zeta: float, kn: float = 1.0, m_eff: float = 1.0):
     """(restitution, contact duration) of the clamped linear spring-dashpot.
 
     Underdamped oscillator x(t) = (v0/w) exp(-b t) sin(w t), b = zeta w0, w = w0 sqrt(1-zeta^2).
-    The force kn x + 2 zeta w0 m x' vanishes when tan(w t) = -w / (b) * 1/(1 + ...) —
-    solved in closed form below; the rebound speed is x'(t_end).
+    The contact ends when the force kn x + 2 zeta w0 m x' first returns to zero (closed
+    form below); the rebound speed is -x'(t_end), so e = -x'(t_end) / v0.
     """
     if not 0.0 <= zeta < 1.0:
         raise ValueError(f"damping ratio zeta must be in [0, 1), got {zeta}")
@@ -53,6 +54,7 @@ def clamped_collision(zeta: float, kn: float = 1.0, m_eff: float = 1.0):
     return -v_end, t_end
 
 
+@functools.lru_cache(maxsize=64)
 def zeta_for_restitution(e: float) -> float:
     """Damping ratio zeta giving restitution e in the clamped model (bisection)."""
     if not 0.0 < e <= 1.0:

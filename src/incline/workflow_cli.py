@@ -1,0 +1,138 @@
+"""``incline`` subcommands of the workflow's own steps: ``outcomes`` (the table of the layers'
+outcomes), ``respond-batch`` (``incline respond`` restricted to one batch of a layer's load
+points), ``collect`` (everything into summary.nc), ``figures`` and ``table`` (the paper's
+figures and table 1 from summary.nc alone)."""
+from __future__ import annotations
+
+import argparse
+import logging
+
+log = logging.getLogger("incline.workflow")
+
+
+def _outcomes(args) -> int:
+    from .collect import layer_outcomes
+    from .io import write_netcdf
+    ds = layer_outcomes(args.layers)
+    write_netcdf(ds, args.out)
+    print(f"{ds.attrs['n_static']} static and {ds.attrs['n_flowing']} flowing layers")
+    return 0
+
+
+def _respond_batch(args) -> int:
+    """Load points ``batch * batch_size`` to ``(batch + 1) * batch_size - 1`` of the layer's
+    ``--loads`` load points (the same choice as ``incline respond --loads``)."""
+    from .io import read_netcdf, write_netcdf
+    from .response.api import respond
+    from .response.loads import choose_load_grains
+    from .response.cli import vars_config
+    if args.batch < 0 or args.batch_size < 1:
+        raise ValueError("--batch must be >= 0 and --batch-size >= 1")
+    layer = read_netcdf(args.layer)
+    kw = dict(method=args.method, seed=args.seed, w=args.w, F0=args.F0, strip_b=args.strip,
+              store_forces=args.store_forces)
+    if layer.attrs.get("outcome") == "static":
+        seed = int(layer.attrs.get("seed", 0) if args.seed is None else args.seed)
+        grains = choose_load_grains(layer, args.loads, seed)
+        part = grains[args.batch * args.batch_size:(args.batch + 1) * args.batch_size]
+        if part.size == 0:
+            raise ValueError(f"batch {args.batch} of size {args.batch_size} is empty: the layer "
+                             f"has {grains.size} load points")
+        out = respond(layer, args.theta, args.loads, load_grains=part, **kw)
+        out.attrs["load_batch"] = int(args.batch)
+        out.attrs["load_batch_size"] = int(args.batch_size)
+        print(f"{part.size} loads (batch {args.batch}) of {grains.size}")
+    else:
+        out = respond(layer, args.theta, args.loads, **kw)
+        print(f"layer outcome {layer.attrs.get('outcome')!r}: no load")
+    wild = {k: layer.attrs[k] for k in ("prep", "alpha", "seed") if k in layer.attrs}
+    cfg = {k: v for k, v in vars_config(args).items() if k != "batch"}
+    write_netcdf(out, args.out, config=cfg, load_batch=int(args.batch), **wild)
+    return 0
+
+
+def _collect(args) -> int:
+    from .collect import collect
+    from .io import write_netcdf
+    ds = collect(args.outcomes, profiles=args.profiles, fits=args.fits, micro=args.micro,
+                 alpha_c=args.alpha_c, snapshot=args.snapshot, sliding=args.sliding,
+                 preps=args.preps, scale=args.scale)
+    write_netcdf(ds, args.out, config=vars(args) | {"func": None}, scale=args.scale)
+    print(f"summary: {ds.sizes.get('prep', 0)} preparations, {ds.sizes.get('alpha', 0)} angles, "
+          f"{int(ds['fit_status'].sum()) if 'fit_status' in ds else 0} fits, "
+          f"{ds.attrs['n_layers_static']} static and {ds.attrs['n_layers_flowing']} flowing layers")
+    return 0
+
+
+def _figures(args) -> int:
+    from .figures import make_figures
+    from .io import read_netcdf
+    paths = make_figures(read_netcdf(args.summary), args.outdir, dpi=args.dpi, only=args.only)
+    for p in paths:
+        print(p)
+    return 0
+
+
+def _table(args) -> int:
+    from .figures.table import write_table1
+    from .io import read_netcdf
+    for p in write_table1(read_netcdf(args.summary), args.outdir):
+        print(p)
+    return 0
+
+
+def _respond_parent() -> argparse.ArgumentParser | None:
+    """The parser of ``incline respond``, to share its options (None if not installed)."""
+    try:
+        from .response import cli as rcli
+    except ImportError:
+        return None
+    tmp = argparse.ArgumentParser(add_help=False)
+    sub = tmp.add_subparsers()
+    rcli.register(sub)
+    return sub.choices.get("respond")
+
+
+def register(sub):
+    p = sub.add_parser("outcomes", help="table of the outcomes of Layer files (static, flowing)")
+    p.add_argument("layers", nargs="+", help="Layer netCDF files")
+    p.add_argument("--out", required=True, help="outcomes netCDF file to write")
+    p.set_defaults(func=_outcomes)
+
+    parent = _respond_parent()
+    if parent is not None:
+        r = sub.add_parser("respond-batch", parents=[parent], add_help=False,
+                           conflict_handler="resolve",
+                           help="incline respond on one batch of a layer's load points")
+        r.add_argument("-h", "--help", action="help", help="show this help message and exit")
+        r.add_argument("--batch", type=int, default=0, help="batch index (default 0)")
+        r.add_argument("--batch-size", type=int, required=True,
+                       help="load points per batch (the last batch may be shorter)")
+        r.set_defaults(func=_respond_batch)
+
+    c = sub.add_parser("collect", help="all datasets of the study into summary.nc")
+    c.add_argument("--outcomes", required=True, help="outcomes file (incline outcomes)")
+    c.add_argument("--profiles", nargs="*", default=[], help="Profiles files")
+    c.add_argument("--fits", nargs="*", default=[], help="fit files (incline fit)")
+    c.add_argument("--micro", nargs="*", default=[], help="aggregated Micro files")
+    c.add_argument("--alpha-c", nargs="*", default=[], help="alpha_c files (incline alpha-c)")
+    c.add_argument("--snapshot", nargs=2, metavar=("LAYER", "MICRO"),
+                   help="the layer of figure 1 and its Micro file")
+    c.add_argument("--sliding", nargs=2, metavar=("LAYER", "MICRO"),
+                   help="the layer of figure 6d (near alpha_c) and its Micro file")
+    c.add_argument("--preps", nargs="*", default=None, help="preparations, in order")
+    c.add_argument("--scale", default="", help="name of the scale")
+    c.add_argument("--out", required=True, help="summary netCDF file to write")
+    c.set_defaults(func=_collect)
+
+    f = sub.add_parser("figures", help="the paper's figures 1-6 from summary.nc (PNG and PDF)")
+    f.add_argument("summary", help="summary.nc (incline collect)")
+    f.add_argument("--outdir", required=True, help="folder of the figures")
+    f.add_argument("--dpi", type=int, default=150, help="PNG resolution (default 150)")
+    f.add_argument("--only", nargs="*", default=None, help="figure names (default: all)")
+    f.set_defaults(func=_figures)
+
+    t = sub.add_parser("table", help="table 1 from summary.nc (CSV, Markdown, LaTeX)")
+    t.add_argument("summary", help="summary.nc (incline collect)")
+    t.add_argument("--outdir", required=True, help="folder of the table files")
+    t.set_defaults(func=_table)

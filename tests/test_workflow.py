@@ -1,0 +1,112 @@
+"""The Snakemake workflow: the smoke DAG in dry-run, config validation errors, lint,
+parameter overrides and rerun triggers, in a temporary copy of the workflow (so that no
+result of the checkout is read or written)."""
+from __future__ import annotations
+
+import os
+import re
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+SNAKEMAKE = Path(sys.executable).parent / "snakemake"
+
+pytestmark = pytest.mark.skipif(not SNAKEMAKE.exists(), reason="snakemake not installed")
+
+
+def copy_workflow(dest: Path) -> Path:
+    for name in ("Snakefile", "config.yaml"):
+        shutil.copy(ROOT / name, dest / name)
+    shutil.copytree(ROOT / "workflow", dest / "workflow",
+                    ignore=shutil.ignore_patterns("__pycache__"))
+    return dest
+
+
+def snakemake(where: Path, *args, check=True):
+    env = dict(os.environ, PATH=f"{SNAKEMAKE.parent}{os.pathsep}{os.environ.get('PATH', '')}")
+    out = subprocess.run([str(SNAKEMAKE), *args], cwd=where, capture_output=True, text=True,
+                         env=env, timeout=600)
+    if check and out.returncode != 0:
+        raise AssertionError(f"snakemake {' '.join(args)} failed:\n{out.stdout}\n{out.stderr}")
+    return out
+
+
+def job_counts(text: str) -> dict:
+    counts = {}
+    block = text.split("Job stats:", 1)[1] if "Job stats:" in text else ""
+    for line in block.splitlines()[3:]:
+        m = re.match(r"^(\w+)\s+(\d+)$", line.strip())
+        if not m:
+            break
+        counts[m.group(1)] = int(m.group(2))
+    return counts
+
+
+@pytest.fixture(scope="module")
+def wf(tmp_path_factory):
+    return copy_workflow(tmp_path_factory.mktemp("wf"))
+
+
+def test_smoke_dag_dry_run(wf):
+    out = snakemake(wf, "-n", "--cores", "2", "--quiet", "rules")
+    counts = job_counts(out.stdout + out.stderr)
+    # 3 preparations x 2 angles x 1 seed; alpha_c scan 3 x 3 angles x 2 seeds
+    assert counts["prepare"] == 6
+    assert counts["micro"] == 6
+    assert counts["micro_aggregate"] == 6
+    assert counts["prepare_scan"] == 18
+    assert counts["alpha_c"] == 3
+    for rule in ("outcomes", "collect", "figures", "table1", "all"):
+        assert counts[rule] == 1, rule
+    # respond / profiles / fit depend on the outcomes checkpoint
+    assert "respond" not in counts
+
+
+@pytest.mark.parametrize("override, message", [
+    ("scale=huge", "unknown scale 'huge'"),
+    ("preps=[GG,XX]", "'XX' is not one of"),
+    ("alphas=[0,45]", "45"),
+    ("alphas=[-1]", "-1"),
+    ("n_grains=30", "n_grains"),
+    ("mu=-0.1", "-0.1"),
+    ("thetas=[]", "thetas"),
+    ("frobnicate=1", "frobnicate"),
+    ("thetas=[0,120]", "120"),
+])
+def test_bad_config_stops_before_any_job(wf, override, message):
+    out = snakemake(wf, "-n", "--cores", "1", "--config", override, check=False)
+    text = out.stdout + out.stderr
+    assert out.returncode != 0, text
+    assert message in text, text
+    assert "Job stats" not in text
+
+
+def test_alphas_mapping_must_cover_preps(wf):
+    out = snakemake(wf, "-n", "--cores", "1", "--config", "alphas={GG: [0]}", check=False)
+    assert out.returncode != 0
+    assert "gives no angles for preparation" in out.stdout + out.stderr
+
+
+def test_overrides_reach_the_commands(wf):
+    out = snakemake(wf, "-n", "-p", "--cores", "1", "--config", "n_grains=300", "mu=0.3",
+                    "alphas=[0,5,10]", "seeds=[0,1]", "prepare_options={gg_scheme: full}")
+    text = out.stdout
+    counts = job_counts(text + out.stderr)
+    assert counts["prepare"] == 3 * 3 * 2
+    assert "--n-grains 300" in text and "--mu 0.3" in text and "--gg-scheme full" in text
+
+
+def test_paper_and_small_scales_resolve(wf):
+    for scale, n in (("small", 3 * 5 * 3), ("paper", (14 + 9 + 10) * 10)):
+        out = snakemake(wf, "-n", "--cores", "2", "--quiet", "rules", "--config",
+                        f"scale={scale}")
+        assert job_counts(out.stdout + out.stderr)["prepare"] == n, scale
+
+
+def test_lint_is_clean(wf):
+    out = snakemake(wf, "--lint", check=False)
+    assert "Congratulations" in out.stdout + out.stderr, out.stdout + out.stderr
