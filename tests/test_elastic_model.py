@@ -254,3 +254,14 @@ def test_table1_rows_are_valid_materials():
         assert 1 - m["nu12"] * m["nu21"] > 0
         prof_ = prof(tau=p["tau"], R=p["R"], T=p["T"], nu21=p["nu21"], theta=0.0)
         assert np.all(np.isfinite(prof_["nn"])) and prof_["nn"].max() > 0
+
+
+def test_elastic_stands_alone():
+    # the package imports neither the DEM nor the response module (DESIGN.md)
+    import subprocess
+    import sys
+    code = ("import sys, incline.elastic, incline.elastic.fit, incline.elastic.cli; "
+            "bad = [m for m in sys.modules if m.startswith(('incline.dem', 'incline.response'))]; "
+            "print(bad); sys.exit(1 if bad else 0)")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
+    assert out.returncode == 0, out.stdout + out.stderr

@@ -20,7 +20,8 @@ def run_fit(args) -> int:
 
 def register(sub):
     p = sub.add_parser("fit", help="fit the orthotropic elastic slab model to stress profiles",
-                       description=__doc__.splitlines()[0])
+                       description="Fit the orthotropic slab model (tau, R, T, nu21) to one "
+                                   "Profiles dataset (one prep, one alpha); see docs/elastic.md.")
     p.add_argument("profiles", help="Profiles dataset (netCDF): sigma, sigma_std over "
                                     "theta, component, t; attributes depth, n_loads")
     p.add_argument("--out", required=True, help="fit dataset to write (netCDF)")
