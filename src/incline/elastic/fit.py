@@ -241,8 +241,8 @@ def _search(obj: _Objective):
     coarse = np.arange(0, 180, COARSE_STEP, dtype=float)
     best_c = []
     for tau in coarse:
-        trials = [_from_material(g - s * math.sqrt(T), T, s * math.sqrt(T))
-                  for T, s, g in STARTS]
+        trials = [_from_material(r_nu - s * math.sqrt(T), T, s * math.sqrt(T))
+                  for T, s, r_nu in STARTS]
         # rank starts by Delta, locally fit the two best
         d0 = [obj.delta(tau, *_to_material(x)) for x in trials]
         order = np.argsort(d0)[:2]
