@@ -20,7 +20,7 @@ scales:
     max_time: 150
     n_loads: 4
     thetas: [0, -60]
-    w: 3.0
+    coarse_graining_w: 3.0
     alpha_c:
       preps: [GG, RL, AV]
       alphas: [14, 20, 26]
@@ -42,7 +42,7 @@ scales:
     max_time: 300
     n_loads: 12
     thetas: [0, -60, 60]
-    w: 4.0
+    coarse_graining_w: 4.0
     alpha_c:
       preps: [GG, RL, AV]
       alphas: [14, 16, 18, 20, 22]
@@ -68,7 +68,7 @@ scales:
     max_time: 400
     n_loads: 13
     thetas: [-60, -30, 0, 30, 60]
-    w: 6.0
+    coarse_graining_w: 6.0
     alpha_c:
       preps: [GG, RL, AV]
       alphas: [18, 18.5, 19, 19.5, 20, 20.5, 21, 21.5, 22, 23]

@@ -78,3 +78,9 @@ def test_figures_read_only_the_summary(tmp_path):
     assert out.returncode == 0, out.stderr
     assert "LOADED []" in out.stdout, out.stdout
     assert (tmp_path / "f" / "fig1_layer.png").stat().st_size > 0
+
+
+def test_figures_with_a_subset_of_preparations(tmp_path):
+    ds = synthetic_summary(preps=("RL", "AV"), alphas=(0.0, 10.0), thetas=(0.0, -60.0))
+    paths = make_figures(ds, tmp_path, dpi=40)
+    assert all(p.stat().st_size > 0 for p in paths)

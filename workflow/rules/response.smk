@@ -22,7 +22,7 @@ rule respond:
         batch_size=BATCH_SIZE,
         thetas=" ".join(str(t) for t in P["thetas"]),
         method=P["method"],
-        w=P["w"],
+        w=P["coarse_graining_w"],
         F0=P["F0"],
     shell:
         "NUMBA_NUM_THREADS={threads} incline respond-batch {input.layer}"

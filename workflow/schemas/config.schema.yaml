@@ -110,8 +110,8 @@ $defs:
         uniqueItems: true
         items: {type: number, minimum: -90, maximum: 90}
         default: [0, -60, 60]
-      w:
-        description: coarse-graining length w, <d>
+      coarse_graining_w:
+        description: coarse-graining length w, <d> (a one-letter key cannot be given with --config, hence the long name)
         type: number
         exclusiveMinimum: 0
         default: 6.0
@@ -208,7 +208,7 @@ properties:
   load_batch: {$ref: "#/$defs/params/properties/load_batch"}
   method: {$ref: "#/$defs/params/properties/method"}
   thetas: {$ref: "#/$defs/params/properties/thetas"}
-  w: {$ref: "#/$defs/params/properties/w"}
+  coarse_graining_w: {$ref: "#/$defs/params/properties/coarse_graining_w"}
   F0: {$ref: "#/$defs/params/properties/F0"}
   fit_options: {$ref: "#/$defs/params/properties/fit_options"}
   micro_epsilon: {$ref: "#/$defs/params/properties/micro_epsilon"}

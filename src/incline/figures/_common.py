@@ -40,7 +40,7 @@ def has(ds, *names):
 
 def fitted_alphas(ds, prep):
     """Angles of ``prep`` with a fit, ascending."""
-    if not has(ds, "fit_status"):
+    if not has(ds, "fit_status") or str(prep) not in preps(ds):
         return []
     st = ds["fit_status"].sel(prep=prep).values
     return [float(a) for a, s in zip(ds["alpha"].values, st) if s == 1]
@@ -48,7 +48,7 @@ def fitted_alphas(ds, prep):
 
 def static_alphas(ds, prep):
     """Angles of ``prep`` with at least one static layer, ascending."""
-    if not has(ds, "n_static"):
+    if not has(ds, "n_static") or str(prep) not in preps(ds):
         return []
     n = ds["n_static"].sel(prep=prep).values
     return [float(a) for a, k in zip(ds["alpha"].values, n) if k > 0]
@@ -57,7 +57,7 @@ def static_alphas(ds, prep):
 def alpha_c(ds, prep):
     """(alpha_c of ``prep``, how it was obtained). Where the scan gave no value for this
     preparation, the mean of the others' (the paper does so for RL); else NaN."""
-    if "alpha_c" not in ds:
+    if "alpha_c" not in ds or str(prep) not in preps(ds):
         return float("nan"), "none"
     v = float(ds["alpha_c"].sel(prep=prep).values)
     if np.isfinite(v):

@@ -1,0 +1,139 @@
+"""One real end-to-end run of a reduced smoke study (tiny layers, two preparations, one
+super-critical angle whose layers flow), in a temporary copy of the workflow; then the rule
+outputs, the rerun behaviour (nothing to do; only what is missing; params changes) and the
+HTML report."""
+from __future__ import annotations
+
+import csv
+import math
+
+import numpy as np
+import pytest
+
+from incline.io import read_netcdf
+
+from test_workflow import SNAKEMAKE, copy_workflow, job_counts, snakemake
+
+pytestmark = [pytest.mark.slow,
+              pytest.mark.skipif(not SNAKEMAKE.exists(), reason="snakemake not installed")]
+
+REDUCED = [
+    "preps=[RL,AV]", "alphas=[0,30]", "seeds=[0]", "n_grains=60", "aspect=0.5", "max_time=40",
+    "n_loads=3", "thetas=[0,-60]", "coarse_graining_w=2.0",
+    "alpha_c={preps: [RL], alphas: [10, 30], seeds: [0], n_grains: 60, aspect: 0.5, max_time: 40}",
+]
+RES = "results/smoke"
+
+
+@pytest.fixture(scope="module")
+def run(tmp_path_factory):
+    wf = copy_workflow(tmp_path_factory.mktemp("run"))
+    out = snakemake(wf, "--cores", "2", "--config", *REDUCED)
+    return wf, out
+
+
+def test_run_completes(run):
+    wf, out = run
+    assert (wf / RES / "summary.nc").stat().st_size > 0
+    for f in ("fig1_layer", "fig2_profiles", "fig3_fitting", "fig4_moduli", "fig5_micro",
+              "fig6_mobilisation"):
+        for ext in ("png", "pdf"):
+            assert (wf / RES / "figures" / f"{f}.{ext}").stat().st_size > 1000, f
+    # every rule wrote its log and benchmark
+    assert any((wf / "logs/smoke/prepare").rglob("*.log"))
+    assert any((wf / RES / "benchmarks/prepare").rglob("*.tsv"))
+
+
+def test_flowing_layers_are_counted_not_fitted(run):
+    wf, _ = run
+    s = read_netcdf(wf / RES / "summary.nc")
+    out = read_netcdf(wf / RES / "layers/outcomes.nc")
+    flowing = {(str(p), float(a)) for p, a, o in zip(out["layer_prep"].values, out["layer_alpha"].values,
+                                                     out["layer_outcome"].values) if o != "static"}
+    assert ("RL", 30.0) in flowing or ("AV", 30.0) in flowing, "the super-critical layers must flow"
+    for p in ("RL", "AV"):
+        for a in (0.0, 30.0):
+            st = int(s["fit_status"].sel(prep=p, alpha=a))
+            code = int(s["layer_outcome"].sel(prep=p, alpha=a, seed=0))
+            assert st == (1 if code == 1 else 0)
+            assert int(s["n_flowing"].sel(prep=p, alpha=a)) == (code == 0)
+            if st:
+                for v in ("G_over_E1", "E2_over_E1", "tau", "nu21"):
+                    assert np.isfinite(float(s[v].sel(prep=p, alpha=a))), v
+                assert np.isfinite(s["sigma"].sel(prep=p, alpha=a).values).all()
+            else:
+                assert np.isnan(float(s["G_over_E1"].sel(prep=p, alpha=a)))
+    assert s.attrs["n_layers_flowing"] == len(flowing)
+
+
+def test_summary_conventions(run):
+    wf, _ = run
+    s = read_netcdf(wf / RES / "summary.nc")
+    for k in ("incline_version", "git_commit", "config_sha256", "created", "scale"):
+        assert k in s.attrs, k
+    for name, v in s.variables.items():
+        if name in s.dims and name not in ("prep", "alpha", "seed", "theta", "t"):
+            continue
+        assert "units" in v.attrs and "long_name" in v.attrs, name
+    assert list(s["prep"].values) == ["RL", "AV"]
+    # the bulk (3 <d> from either boundary) of so thin a layer is empty: profiles only
+    assert np.isfinite(s["Z_profile"].sel(prep="AV", alpha=0.0)).any()
+    assert s["static_fraction"].sel(prep="RL").notnull().any()
+
+
+def test_response_sum_rules(run):
+    """The substrate carries the whole overload: per load, the period integral of the
+    bottom sigma_nn is cos(theta) F0 and of sigma_tn sin(theta) F0 (1 %)."""
+    wf, _ = run
+    files = sorted((wf / RES / "response").rglob("*.nc"))
+    assert files
+    for f in files:
+        r = read_netcdf(f)
+        th = np.radians(r["theta"].values)
+        assert np.allclose(r["sum_nn"].values, np.cos(th), atol=0.01), f
+        assert np.allclose(r["sum_tn"].values, np.sin(th), atol=0.01), f
+
+
+def test_table_rows_are_the_fits(run):
+    wf, _ = run
+    s = read_netcdf(wf / RES / "summary.nc")
+    rows = list(csv.DictReader(open(wf / RES / "figures/table1.csv")))
+    assert len(rows) == int(s["fit_status"].sum())
+    assert all(math.isfinite(float(r["G_over_E1"])) for r in rows)
+
+
+def test_rerun_does_nothing(run):
+    wf, _ = run
+    out = snakemake(wf, "-n", "--cores", "2", "--config", *REDUCED)
+    assert "Nothing to be done" in out.stdout + out.stderr, out.stdout
+
+
+def test_rerun_recomputes_only_what_is_missing(run):
+    """As after a kill: the jobs not yet run are missing their outputs (Snakemake itself
+    reruns the ones it marked incomplete); only those and what depends on them run again."""
+    wf, _ = run
+    for f in ("micro_aggregate/AV/alpha0.nc", "summary.nc"):
+        (wf / RES / f).unlink()
+    out = snakemake(wf, "-n", "--cores", "2", "--quiet", "rules", "--config", *REDUCED)
+    counts = job_counts(out.stdout + out.stderr)
+    assert counts.get("micro_aggregate") == 1 and counts.get("collect") == 1, counts
+    for rule in ("prepare", "prepare_scan", "respond", "profiles", "fit", "micro", "alpha_c"):
+        assert rule not in counts, rule
+    snakemake(wf, "--cores", "2", "--config", *REDUCED)
+
+
+def test_changed_parameter_reruns_what_it_affects(run):
+    wf, _ = run
+    out = snakemake(wf, "-n", "--cores", "2", "--config", *REDUCED[:-2], "coarse_graining_w=2.5", REDUCED[-1])
+    text = out.stdout + out.stderr
+    counts = job_counts(text)
+    assert counts.get("respond", 0) >= 1, text
+    assert "prepare" not in counts and "micro" not in counts
+    assert "Params have changed" in text
+
+
+def test_report(run):
+    wf, _ = run
+    snakemake(wf, "--report", "report.html", "--config", *REDUCED)
+    html = (wf / "report.html").read_text(errors="replace")
+    assert "fig2_profiles.png" in html and "table1.csv" in html
