@@ -26,6 +26,9 @@ elastic reserve, and a load that moves it further along the cone makes it slide;
 that would unload it elastically is mis-treated (the response is only piecewise linear
 there). Contacts are never opened or closed by the linear response; how many would open
 (``fn + dfn < 0``) or slip (``|ft + dft| > mu (fn + dfn)``) for the applied force is counted.
+Optionally (:meth:`LinearResponse.solve_coulomb`, ``slip_iterations > 0``) an active-set
+iteration re-classifies the contacts (open / sliding / sticking) from the solution and
+re-solves; that response is no longer linear in F0.
 
 Floppy modes: mobile grains without a contact path to the substrate (including grains with
 no contact) are removed (they carry nothing of a load applied elsewhere). What is left may
