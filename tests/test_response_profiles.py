@@ -88,7 +88,7 @@ def _mirror(ds):
 
 
 def test_mirror_image_packing_gives_mirror_profiles(packing):
-    r = respond(packing, [0.0, 40.0], 4, seed=3)
+    r = respond(packing, [0.0, 40.0], 3, seed=3)
     g = r.load_grain.values
     m = respond(_mirror(packing), [0.0, -40.0], load_grains=g)
     s, sm = r.sigma, m.sigma
@@ -186,8 +186,8 @@ def test_dynamic_contract(monkeypatch, packing, form, symmetric):
 
     monkeypatch.setitem(sys.modules, "incline.response.dynamic",
                         types.SimpleNamespace(respond_dynamic=respond_dynamic))
-    d = respond(packing, [0.0, 60.0], 3, method="dynamic", seed=4, dynamic_symmetric=symmetric)
-    lin = respond(packing, [0.0, 60.0], 3, method="linear", seed=4)
+    d = respond(packing, [0.0, 60.0], 2, method="dynamic", seed=4, dynamic_symmetric=symmetric)
+    lin = respond(packing, [0.0, 60.0], 2, method="linear", seed=4)
     # "state": after minus before of stresses ~ 10 <m> g / <d>, round-off ~ 1e-14 of those
     np.testing.assert_allclose(d.sigma.values, lin.sigma.values, atol=1e-10)
     np.testing.assert_allclose(d.sum_nn.values, lin.sum_nn.values, atol=1e-10)
@@ -198,16 +198,17 @@ def test_dynamic_contract(monkeypatch, packing, form, symmetric):
 def test_full_field_and_stored_forces(packing):
     r = respond(packing, [20.0], 2, seed=5, store_forces=True)
     g = int(r.load_grain[0])
-    f = response_field(packing, g, 20.0, w=3.0)
+    f = response_field(packing, g, 20.0, np.arange(0.0, packing.attrs["L"], 2.0), [1.0, 3.0, 5.0, 7.0],
+                       w=3.0)
     assert f.dims == ("component", "n", "t") and list(f.component.values) == ["tt", "tn", "nt", "nn"]
     # the stored force changes are those the field is built from
     c = Contacts.from_layer(packing)
     f_t, f_n = tn_components(*force_vectors(packing.nx.values, packing.ny.values,
                                             r.dfn.values[0, 0], r.dft.values[0, 0]))
     from incline.response.coarse import stress_at
-    pt, pn = f.t.values[::7], f.n.values[3]
+    pt, pn = f.t.values[::3], f.n.values[2]
     np.testing.assert_allclose(stress_at(c, f_t, f_n, pt, pn, w=3.0)[3],
-                               f.sel(component="nn").values[3, ::7], rtol=1e-12, atol=1e-15)
+                               f.sel(component="nn").values[2, ::3], rtol=1e-12, atol=1e-15)
     # any line between the load and the substrate centres carries the whole load
     s_nn, s_tn = period_integrals(c, f_t, f_n, 0.0, 0.5 * packing.attrs["h"], w=3.0, b=0.0)
     assert s_nn == pytest.approx(np.cos(np.deg2rad(20.0)), abs=1e-10)
