@@ -76,6 +76,9 @@ def test_smoke_dag_dry_run(wf):
     ("thetas=[]", "thetas"),
     ("frobnicate=1", "frobnicate"),
     ("thetas=[0,120]", "120"),
+    ("prepare_options={bogus: 1}", "unknown option(s) ['bogus']"),
+    ("prepare_options={gg_scheme: fastest}", "gg_scheme"),
+    ("load_batch=0", "load_batch"),
 ])
 def test_bad_config_stops_before_any_job(wf, override, message):
     out = snakemake(wf, "-n", "--cores", "1", "--config", override, check=False)

@@ -137,3 +137,21 @@ def test_report(run):
     snakemake(wf, "--report", "report.html", "--config", *REDUCED)
     html = (wf / "report.html").read_text(errors="replace")
     assert "fig2_profiles.png" in html and "table1.csv" in html
+
+
+def test_intermediate_datasets(run):
+    """Profiles count their loads and layers; the alpha_c scan is a fraction per angle."""
+    wf, _ = run
+    out = read_netcdf(wf / RES / "layers/outcomes.nc")
+    for f in sorted((wf / RES / "profiles").rglob("*.nc")):
+        p = read_netcdf(f)
+        static = sum(1 for q, a, o in zip(out["layer_prep"].values, out["layer_alpha"].values,
+                                          out["layer_outcome"].values)
+                     if q == p.attrs["prep"] and a == p.attrs["alpha"] and o == "static")
+        assert p.attrs["n_layers"] == static and p.attrs["n_loads"] <= 3 * static
+        assert (p["sigma_std"].values > 0).all()
+    ac = read_netcdf(wf / RES / "alpha_c/RL.nc")
+    f = ac["static_fraction"].values
+    assert np.all((f >= 0) & (f <= 1)) and ac["alpha"].size == 2
+    fit = read_netcdf(next((wf / RES / "fit").rglob("*.nc")))
+    assert 0 <= float(fit["tau"]) < 180 and float(fit["Delta_min"]) > 0

@@ -12,8 +12,14 @@ from pathlib import Path
 from snakemake.exceptions import WorkflowError
 from snakemake.utils import validate
 
-# Jobs run the `incline` command of the Python environment that runs Snakemake.
-shell.prefix(f'set -euo pipefail; export PATH="{Path(sys.executable).parent}:$PATH"; ')
+# Jobs run the `incline` command of the Python environment that runs Snakemake, and keep
+# BLAS single-threaded (every job is one thread; threaded BLAS on small dense products of an
+# oversubscribed machine was measured 10-100x slower, docs/response.md).
+shell.prefix(
+    f'set -euo pipefail; export PATH="{Path(sys.executable).parent}:$PATH"'
+    '; export OPENBLAS_NUM_THREADS="${{OPENBLAS_NUM_THREADS:-1}}"'
+    ' OMP_NUM_THREADS="${{OMP_NUM_THREADS:-1}}"; '
+)
 
 
 
@@ -95,22 +101,22 @@ BATCHES = [str(b) for b in range(math.ceil(N_LOADS / BATCH_SIZE))]
 
 
 def _check_layer_size(n_grains, aspect, what):
-    """N too small for the layer: the preparation's own check, before any job runs."""
+    """The preparation's own checks (N too small for the layer, unknown or out-of-range
+    prepare_options), before any job runs."""
+    from incline.prepare.protocols import PrepareConfig
+
+    extra = dict(P["prepare_options"])
+    fields = set(PrepareConfig.__dataclass_fields__) - {"prep", "alpha", "seed", "n_grains"}
+    unknown = sorted(set(extra) - fields)
+    if unknown:
+        raise WorkflowError(
+            f"config: prepare_options: unknown option(s) {unknown}; "
+            f"`incline prepare --help` lists them: {sorted(fields)}"
+        )
+    extra.update(aspect=float(aspect), mu=float(P["mu"]), kn=float(P["kn"]))
     try:
-        from incline.prepare.protocols import PrepareConfig
-    except ImportError:
-        h = math.sqrt(n_grains * math.pi / 4 * aspect / 0.82)
-        if h < 4.0:
-            raise WorkflowError(
-                f"config: {what}n_grains = {n_grains} with aspect = {aspect} gives a layer "
-                f"about {h:.1f} <d> thick; it must be at least 4 <d>"
-            )
-        return
-    try:
-        PrepareConfig(prep=PREPS[0], alpha=0.0, n_grains=int(n_grains), aspect=float(aspect),
-                      mu=float(P["mu"]), kn=float(P["kn"]),
-                      max_time=float(P["max_time"])).validate()
-    except ValueError as exc:
+        PrepareConfig(prep=PREPS[0], alpha=0.0, n_grains=int(n_grains), **extra).validate()
+    except (TypeError, ValueError) as exc:
         raise WorkflowError(f"config: {what}{exc}") from None
 
 
