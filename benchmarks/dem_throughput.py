@@ -11,7 +11,9 @@
    LAMMPS (``gran/hooke/history``, same kn, kt, mu, dt, skin; one core: OMP_NUM_THREADS=1,
    no MPI) on the same layer handed over through ``incline.dem.export``. Each worker: a
    warm-up run, then two timed runs of the same number of steps; the three workers run in
-   turn, for three rounds; each figure is the best run. Particle-steps count
+   turn, for three rounds; each figure is the best run (wall time; for the one-core runs
+   the per-process CPU time is printed too: on a machine shared with other jobs it stays
+   close to the idle-machine wall time while wall time does not). Particle-steps count
    every atom, substrate included (LAMMPS's "atom-steps").
 3. Cost per step at N = 900 (its own rained, settled layer), 3600, 14400 and 57600 (the
    3600-grain layer tiled 4 and 16 times along x, with its tangential springs: exactly as
@@ -95,13 +97,15 @@ def tiled(sim, k: int):
 
 
 # ------------------------------------------------------------------------- workers
-def _time_runs(run, steps: int, repeats: int = 2) -> float:
-    best = math.inf
+def _time_runs(run, steps: int, repeats: int = 2):
+    """(best wall time, best CPU time of this process) over the repeats."""
+    wall = cpu = math.inf
     for _ in range(repeats):
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.process_time()
         run(steps)
-        best = min(best, time.perf_counter() - t0)
-    return best
+        wall = min(wall, time.perf_counter() - t0)
+        cpu = min(cpu, time.process_time() - c0)
+    return wall, cpu
 
 
 def worker_engine(state: str, steps: int, tile: int) -> dict:
@@ -112,8 +116,8 @@ def worker_engine(state: str, steps: int, tile: int) -> dict:
         sim = tiled(sim, tile)
     sim.run(min(steps, 200))  # warm-up (compilation is cached)
     r0 = sim.n_rebuilds
-    best = _time_runs(sim.run, steps)
-    return dict(n=sim.n, steps=steps, seconds=best, rate=sim.n * steps / best,
+    best, cpu = _time_runs(sim.run, steps)
+    return dict(n=sim.n, steps=steps, seconds=best, rate=sim.n * steps / best, cpu=cpu,
                 threads=numba.get_num_threads(), rebuilds=sim.n_rebuilds - r0,
                 ke=sim.kinetic_energy() / max(1, int((sim.fixed == 0).sum())))
 
@@ -132,12 +136,12 @@ def worker_lammps(state: str, steps: int) -> dict:
                 lmp.command(c)
             lmp.command("thermo 0")
             lmp.command(f"run {min(steps, 200)}")
-            best = _time_runs(lambda s: lmp.command(f"run {s} pre no post no"), steps)
+            best, cpu = _time_runs(lambda s: lmp.command(f"run {s} pre no post no"), steps)
         finally:
             os.chdir(cwd)
         n = lmp.get_natoms()
         lmp.close()
-    return dict(n=n, steps=steps, seconds=best, rate=n * steps / best, threads=1)
+    return dict(n=n, steps=steps, seconds=best, rate=n * steps / best, cpu=cpu, threads=1)
 
 
 def spawn(kind: str, state: Path, steps: int, threads: int = 1, tile: int = 1) -> dict:
@@ -184,13 +188,21 @@ def main(argv=None):
         for key, kind, th in (("e1", "engine", 1), ("e2", "engine", 2), ("lm", "lammps", 1)):
             r = spawn(kind, s3600, steps, threads=th)
             if key not in best or r["rate"] > best[key]["rate"]:
-                best[key] = r
+                best[key] = dict(r, cpu=min(r["cpu"], best.get(key, r)["cpu"]))
+            else:
+                best[key]["cpu"] = min(r["cpu"], best[key]["cpu"])
     e1, e2, lm = best["e1"], best["e2"], best["lm"]
+    for r in (e1, lm):
+        r["rate_cpu"] = r["n"] * r["steps"] / r["cpu"]
     for name, r in (("incline 1 thread", e1), ("incline 2 threads", e2), ("LAMMPS 1 core", lm)):
         print(f"{name:>18}: {r['rate'] / 1e6:7.2f} M particle-steps/s  "
               f"({1e6 * r['seconds'] / r['steps']:8.1f} us/step, N = {r['n']})")
+    print(f"   one core, by CPU time (insensitive to other jobs' share of the core): incline "
+          f"{e1['rate_cpu'] / 1e6:.2f}, LAMMPS {lm['rate_cpu'] / 1e6:.2f} M particle-steps/s, "
+          f"ratio {e1['rate_cpu'] / lm['rate_cpu']:.3f}")
     print(f"speed-up on 2 threads: {e2['rate'] / e1['rate']:.2f}  (target >= 1.6)")
     print(f"incline 2 threads vs LAMMPS 1 core: {e2['rate'] / lm['rate']:.2f}")
+    print(f"incline 1 thread vs LAMMPS 1 core (wall): {e1['rate'] / lm['rate']:.3f}  (target >= 2)")
     print(f"# rebuilds during timing: 1 thread {e1['rebuilds']}, 2 threads {e2['rebuilds']}; "
           f"KE/grain {e1['ke']:.2g}")
 
@@ -200,17 +212,22 @@ def main(argv=None):
     for k in (4, 16):
         rows.append((3600 * k, spawn("engine", s3600, max(50, int(work / (n * k))), 1, tile=k)))
     ref = e1["seconds"] / e1["steps"] / e1["n"]
-    print("# cost per step, 1 thread (N = 900 own layer; 14400, 57600 = the 3600 layer tiled x4, x16)")
-    print(f"{'N grains':>9} {'atoms':>7} {'ms/step':>9} {'ns/particle-step':>17} {'vs N=3600':>10}")
+    ref_cpu = e1["cpu"] / e1["steps"] / e1["n"]
+    print("# cost per step, 1 thread (N = 900 own layer; 14400, 57600 = the 3600 layer tiled x4, x16);"
+          " wall and CPU time")
+    print(f"{'N grains':>9} {'atoms':>7} {'ms/step':>9} {'ns/particle-step':>17} {'vs N=3600':>10}"
+          f" {'CPU ns/p-step':>14} {'vs N=3600':>10}")
     for N, r in rows:
         per = r["seconds"] / r["steps"]
+        pc = r["cpu"] / r["steps"]
         print(f"{N:>9} {r['n']:>7} {1e3 * per:9.3f} {1e9 * per / r['n']:17.1f} "
-              f"{per / r['n'] / ref:10.3f}")
-    spread = [r["seconds"] / r["steps"] / r["n"] for _, r in rows]
-    print(f"cost per particle-step max/min over N = 900..57600: {max(spread) / min(spread):.3f} "
-          "(target <= 1.25)")
+              f"{per / r['n'] / ref:10.3f} {1e9 * pc / r['n']:14.1f} {pc / r['n'] / ref_cpu:10.3f}")
+    for what, key in (("wall", "seconds"), ("CPU", "cpu")):
+        spread = [r[key] / r["steps"] / r["n"] for _, r in rows]
+        print(f"cost per particle-step max/min over N = 900..57600 ({what}): "
+              f"{max(spread) / min(spread):.3f} (target <= 1.25)")
     print(f"# load average after: {' '.join(f'{v:.2f}' for v in os.getloadavg())}")
-    print(f"ratio_vs_lammps_1core={e1['rate'] / lm['rate']:.3f}")
+    print(f"ratio_vs_lammps_1core={e1['rate'] / lm['rate']:.3f}")  # wall time, best of rounds
 
 
 if __name__ == "__main__":
