@@ -142,6 +142,23 @@ def resource(rule, key):
     return int(P["resources"].get(rule, {}).get(key, default))
 
 
+def source_hash(*modules):
+    """SHA-256 of the source files of some incline modules: a param of the cheap rules that
+    draw or collect, so that editing their code reruns them (expensive rules are rerun on
+    purpose, with --forcerun)."""
+    import hashlib
+    import importlib.util
+
+    digest = hashlib.sha256()
+    for name in modules:
+        spec = importlib.util.find_spec(name)
+        origin = Path(spec.origin)
+        files = sorted(origin.parent.glob("*.py")) if origin.name == "__init__.py" else [origin]
+        for f in files:
+            digest.update(f.read_bytes())
+    return digest.hexdigest()[:16]
+
+
 def cli_options(options):
     """A mapping name -> value as command-line options ``--name value`` (lists spread)."""
     out = []

@@ -25,6 +25,7 @@ rule collect:
         design=lambda wildcards, input: collect_options(input),
         preps=" ".join(PREPS),
         thetas=" ".join(str(t) for t in P["thetas"]),
+        code=source_hash("incline.collect", "incline.workflow_cli"),
     shell:
         "incline collect --scale {params.scale} --preps {params.preps}"
         " --outcomes {input.outcomes}"
@@ -55,6 +56,7 @@ rule figures:
     params:
         outdir=lambda wildcards, output: os.path.dirname(output[0]),
         dpi=P["figures"]["dpi"],
+        code=source_hash("incline.figures"),
     shell:
         "incline figures {input.summary} --outdir {params.outdir} --dpi {params.dpi}"
         " > {log} 2>&1"
@@ -79,5 +81,6 @@ rule table1:
         runtime=resource("figures", "runtime"),
     params:
         outdir=lambda wildcards, output: os.path.dirname(output[0]),
+        code=source_hash("incline.figures"),
     shell:
         "incline table {input.summary} --outdir {params.outdir} > {log} 2>&1"

@@ -38,7 +38,9 @@ def fig5_micro(ds, outdir, dpi=150):
             no_data(ax)
         else:
             ax.axhline(3.0, color="0.6", lw=0.6, ls=":")
-            ax.text(0.99, 3.0, "Z_iso = 3", ha="right", va="bottom", fontsize=7,
+            lo, hi = ax.get_ylim()
+            ax.set_ylim(min(lo, 3.0 - 0.08 * (hi - 3.0)), hi)
+            ax.text(0.99, 3.0, "Z_iso = 3", ha="right", va="top", fontsize=7,
                     transform=ax.get_yaxis_transform(), color="0.4")
             ax2 = ax.twinx()
             _scalar_vs_alpha(ax2, ds, p, "mobilisation_mean", fmt="^--", color=color(p), ms=4,
@@ -47,7 +49,8 @@ def fig5_micro(ds, outdir, dpi=150):
             ax2.tick_params(axis="y", colors=color(p))
             h1, l1 = ax.get_legend_handles_labels()
             h2, l2 = ax2.get_legend_handles_labels()
-            ax.legend(h1 + h2, l1 + l2, loc="lower left", fontsize=7)
+            ax.legend(h1 + h2, l1 + l2, loc="upper center", bbox_to_anchor=(0.5, -0.2), ncol=3,
+                      fontsize=7, handlelength=1.5, columnspacing=0.8)
         ax.set_xlabel("α (deg)")
         ax.set_ylabel("coordination")
         ax.set_title(f"(a) {NAMES.get(p, p)}")
