@@ -115,8 +115,13 @@ def build_pairs(x, y, radius, fixed, L, skin):
                             buf[nb] = j
                             nb += 1
                     j = nxt[j]
-        if nb > 1:
-            buf[:nb] = np.sort(buf[:nb])
+        for a in range(1, nb):  # insertion sort of the few partners, in place
+            v = buf[a]
+            b = a - 1
+            while b >= 0 and buf[b] > v:
+                buf[b + 1] = buf[b]
+                b -= 1
+            buf[b + 1] = v
         if m + nb > pi.shape[0]:
             newcap = 2 * (m + nb)
             pi2 = np.empty(newcap, np.int64)

@@ -35,6 +35,8 @@ log = logging.getLogger("incline.dem")
 SERIAL_BELOW = 2000  # grains: smaller systems run on one thread (parallel start-up dominates)
 GAMMA_RELAX = 2.0   # 1 / sqrt(<d>/g), global damping rate used for relaxation
 DEFAULT_SKIN = 0.25  # <d>
+SKIN_MAX = 1.0       # <d>, the widest skin fast flows get (see Simulation._adapt_skin)
+REBUILD_MIN_STEPS = 25
 
 
 class SimulationError(RuntimeError):
@@ -148,7 +150,16 @@ class Simulation:
         self._compute_forces(update_history=False)
 
     # ------------------------------------------------------------------ lists
+    def _adapt_skin(self, steps_since_build: int):
+        """Widen the Verlet skin when lists expire within REBUILD_MIN_STEPS (fast flows), up
+        to SKIN_MAX and to what the period allows. The pair list never changes the physics
+        (every pair within reach is in it), so neither does the skin."""
+        if steps_since_build < REBUILD_MIN_STEPS:
+            cap = min(SKIN_MAX, 0.5 * self.L / 2.0 - 2.0 * float(self.radius.max()) - 1e-9)
+            self.skin = max(self.skin, min(1.5 * self.skin, cap))
+
     def _rebuild(self):
+        self._built_at = self.step
         ni, nj = K.build_pairs(self.x, self.y, self.radius, self.fixed, self.L, self.skin)
         self.xi = K.carry_history(self.pi, self.pj, self.xi, ni, nj)
         self.pi, self.pj = ni, nj
@@ -246,6 +257,7 @@ class Simulation:
             if crit:
                 self.last_measures = (out[0], out[1], out[2])
             if status == K.RUN_REBUILD:
+                self._adapt_skin(self.step - self._built_at)
                 self._rebuild()
                 midstep = True
                 continue
