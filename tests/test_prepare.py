@@ -49,10 +49,19 @@ def test_supercritical_angle_ends_flowing():
     assert ds.attrs["sim_time"] == pytest.approx(60.0, abs=0.1)
 
 
-def test_av_layer_has_flowed_several_lengths():
+def test_av_layer_has_flowed_several_lengths_in_a_steady_flow():
     ds = prepare_layer(PrepareConfig(prep="AV", alpha=5.0, n_grains=N, seed=2))
     assert ds.attrs["info_flow_travel_L"] >= 3.0
     assert ds.attrs["info_mean_travel_L"] >= 3.0
+    assert abs(ds.attrs["info_flow_ke_drift"]) < 0.05
+
+
+def test_ke_drift_measures_steadiness():
+    from incline.prepare.protocols import _ke_drift
+    t = np.arange(0.0, 100.0, 1.0)
+    assert np.isnan(_ke_drift(t[:30], np.ones(30), 20.0))
+    assert _ke_drift(t, np.full(100, 3.0), 20.0) == 0.0
+    assert _ke_drift(t, 1.0 + 0.01 * t, 20.0) == pytest.approx(0.2 / 1.695, rel=1e-9)
 
 
 def test_gg_grains_dropped_in_order_at_random_positions():

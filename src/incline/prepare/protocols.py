@@ -18,9 +18,12 @@ outcome ``flowing``. Common to all:
 RL, rain-like: all N grains start at rest on a regular lattice of pitch ``rl_pitch``
 (> the largest diameter: no contacts) above the substrate; gravity acts from t = 0.
 
-AV, avalanched: an RL-like start at the steep angle ``av_flow_alpha`` (default 30 deg,
-above alpha_c); the flow runs until the grains' mean displacement along x reaches
-``av_flow_lengths`` system lengths (default 3) and at least ``av_min_flow_time``; then
+AV, avalanched: an RL-like start at the steep angle ``av_flow_alpha`` (default 22 deg:
+above alpha_c, and low enough for a steady flow: at 24 deg and above, layers of 12-23 <d>
+keep accelerating with this contact model, measured); the flow runs until it is steady -
+the mean kinetic energy over the last ``av_steady_window`` (20) time units differs by less
+than ``av_steady_tol`` (5 %) from the window before - and the grains' mean displacement
+along x has reached ``av_flow_lengths`` system lengths (default 3); then
 alpha is set abruptly to the target angle and the kinetic energy of the whole system is
 reduced by the global viscous damping (gamma_relax) applied from the tilt on, until static
 or max_time.
@@ -80,7 +83,9 @@ class PrepareConfig:
     max_time: float = 400.0
     rl_pitch: float = 1.25
     rl_y0: float = 1.5
-    av_flow_alpha: float = 30.0
+    av_flow_alpha: float = 22.0
+    av_steady_window: float = 20.0
+    av_steady_tol: float = 0.05
     av_flow_lengths: float = 3.0
     av_min_flow_time: float = 20.0
     av_max_flow_time: float = 2000.0
@@ -114,7 +119,7 @@ class PrepareConfig:
             bad("gg_scheme", self.gg_scheme, "'local' or 'full'")
         for f in ("max_time", "gamma_relax", "ke_switch", "rl_pitch", "av_flow_lengths",
                   "gg_gap", "gg_active_radius", "gg_shell", "gg_force_tol", "gg_hold_time",
-                  "gg_gamma"):
+                  "gg_gamma", "av_steady_window", "av_steady_tol"):
             v = getattr(self, f)
             if not (v > 0 and math.isfinite(v)):
                 bad(f, v, "> 0")
@@ -229,24 +234,41 @@ def prepare_av(cfg: PrepareConfig, rng, ckpt=None):
     L = sim.L
     x0 = sim.unwrapped_x()
     last = _time.monotonic()
+    ke_t, ke = [], []
+    steady = np.nan
     while True:
         sim.run(2000 - sim.step % 2000)
         travel = _mobile_disp(sim, x0) / L
+        ke_t.append(sim.time)
+        ke.append(sim.kinetic_energy() / cfg.n_grains)
         if _time.monotonic() - last > 5.0:
-            log.info("AV flow: t %.1f  mean travel %.2f L  KE/grain %.3g", sim.time, travel,
-                     sim.kinetic_energy() / cfg.n_grains)
+            log.info("AV flow: t %.1f  mean travel %.2f L  KE/grain %.3g", sim.time, travel, ke[-1])
             last = _time.monotonic()
-        if travel >= cfg.av_flow_lengths and sim.time >= cfg.av_min_flow_time:
+        steady = _ke_drift(np.array(ke_t), np.array(ke), cfg.av_steady_window)
+        if (travel >= cfg.av_flow_lengths and sim.time >= cfg.av_min_flow_time
+                and abs(steady) < cfg.av_steady_tol):
             break
         if sim.time > cfg.av_max_flow_time:
             raise RuntimeError(
-                f"AV: the flow at {cfg.av_flow_alpha} deg travelled only {travel:.2f} L in "
-                f"{sim.time:.0f} time units; raise av_flow_alpha (it must exceed alpha_c)")
-    info = {"flow_time": sim.time, "flow_travel_L": travel,
-            "flow_ke_per_grain": sim.kinetic_energy() / cfg.n_grains}
+                f"AV: after {sim.time:.0f} time units at {cfg.av_flow_alpha} deg the flow travelled "
+                f"{travel:.2f} L and its kinetic energy still drifts by {steady:+.1%} per window: "
+                "it is not a steady flow; choose another av_flow_alpha (above alpha_c, below the "
+                "angle where flows accelerate) or a longer av_max_flow_time")
+    info = {"flow_time": sim.time, "flow_travel_L": travel, "flow_ke_per_grain": ke[-1],
+            "flow_ke_drift": steady}
     if ckpt:
         ckpt.save_sim("av_flowed", sim, info, {"x0": x0})
     return _av_stop(sim, cfg, info, x0)
+
+
+def _ke_drift(t, ke, window):
+    """Relative change of the mean kinetic energy between the last two windows of length
+    ``window`` (NaN until two windows exist): the AV steadiness measure."""
+    if t.size == 0 or t[-1] - t[0] < 2 * window:
+        return np.nan
+    last = ke[t > t[-1] - window].mean()
+    prev = ke[(t > t[-1] - 2 * window) & (t <= t[-1] - window)].mean()
+    return float(last / prev - 1.0)
 
 
 def _av_stop(sim, cfg, info, x0):
