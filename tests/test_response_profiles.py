@@ -161,8 +161,8 @@ def test_dynamic_missing_is_a_clear_error(monkeypatch, packing):
         respond(packing, [0.0], 2, method="dynamic")
 
 
-@pytest.mark.parametrize("form,symmetric", [("forces", False), ("state", False), ("state", True)])
-def test_dynamic_contract(monkeypatch, packing, form, symmetric):
+@pytest.mark.parametrize("form,baseline", [("forces", "static"), ("state", "static"), ("state", "relaxed")])
+def test_dynamic_contract(monkeypatch, packing, form, baseline):
     """A stand-in relaxation that returns the linear answer must give the linear profiles,
     through either form of the contract."""
     from incline.response.linear import LinearResponse
@@ -186,12 +186,12 @@ def test_dynamic_contract(monkeypatch, packing, form, symmetric):
 
     monkeypatch.setitem(sys.modules, "incline.response.dynamic",
                         types.SimpleNamespace(respond_dynamic=respond_dynamic))
-    d = respond(packing, [0.0, 60.0], 2, method="dynamic", seed=4, dynamic_symmetric=symmetric)
+    d = respond(packing, [0.0, 60.0], 2, method="dynamic", seed=4, dynamic_baseline=baseline)
     lin = respond(packing, [0.0, 60.0], 2, method="linear", seed=4)
     # "state": after minus before of stresses ~ 10 <m> g / <d>, round-off ~ 1e-14 of those
     np.testing.assert_allclose(d.sigma.values, lin.sigma.values, atol=1e-10)
     np.testing.assert_allclose(d.sum_nn.values, lin.sum_nn.values, atol=1e-10)
-    assert d.attrs["method"] == "dynamic" and d.attrs["dynamic_symmetric"] == int(symmetric)
+    assert d.attrs["method"] == "dynamic" and d.attrs["dynamic_baseline"] == baseline
     assert (d.n_slid.values == (2 if form == "forces" else -1)).all()
 
 

@@ -95,9 +95,10 @@ def _state_contacts(state, ys, L):
     return c, tn_components(fx, fy)
 
 
-def _dynamic_profiles(res, ds, contacts, f0, t_load, t_over_h, h, strip, w, b, ys, L):
-    """Strip profiles and period integrals of relaxed states ``res[g][m]`` minus the static
-    layer (see the module docstring for the two accepted forms)."""
+def _dynamic_profiles(res, ds, contacts, base, t_load, t_over_h, h, strip, w, b, ys, L):
+    """Strip profiles and period integrals of relaxed states ``res[g][m]`` minus the
+    baseline ``base = (contacts, (f_t, f_n))`` (see the module docstring for the two
+    accepted forms; ``contacts``: the static layer's, for the ``dfn`` form)."""
     G, T = len(res), len(res[0])
     sigma = np.empty((G, T, 3, np.size(t_over_h)))
     sums = np.empty((2, G, T))
@@ -105,8 +106,8 @@ def _dynamic_profiles(res, ds, contacts, f0, t_load, t_over_h, h, strip, w, b, y
     dn = strip["depth_n"]
     for g in range(G):
         pts = profile_points(t_load[g], t_over_h, h)
-        before = strip_profiles(contacts, *f0, pts, dn, w=w, b=b)
-        sb = np.asarray(period_integrals(contacts, *f0, t_load[g], dn, w=w, b=b))
+        before = strip_profiles(base[0], *base[1], pts, dn, w=w, b=b)
+        sb = np.asarray(period_integrals(base[0], *base[1], t_load[g], dn, w=w, b=b))
         for m in range(T):
             st = res[g][m]
             if "dfn" in st:
@@ -127,7 +128,7 @@ def _dynamic_profiles(res, ds, contacts, f0, t_load, t_over_h, h, strip, w, b, y
 def respond(layer_ds, thetas=(0.0, -60.0, 60.0), n_loads=DEFAULT_N_LOADS, *, method="linear",
             seed=None, w=COARSE_GRAINING_W, F0=DEFAULT_F0, t_over_h=T_OVER_H, strip_b=STRIP_B,
             eps=QUASI_SLIDING_EPS, reg=REGULARISATION, surface_tol=SURFACE_TOL,
-            load_grains=None, store_forces=False, slip_iterations=0, dynamic_symmetric=False,
+            load_grains=None, store_forces=False, slip_iterations=0, dynamic_baseline="static",
             **dynamic_kwargs):
     """Per-load bottom profiles of one layer (see :mod:`.profiles` for depth and kernel).
 
@@ -140,10 +141,10 @@ def respond(layer_ds, thetas=(0.0, -60.0, 60.0), n_loads=DEFAULT_N_LOADS, *, met
     ``store_forces`` keeps the per-contact force changes ``dfn``, ``dft`` (static frame);
     ``slip_iterations > 0`` (linear method) applies the Coulomb active-set correction of
     :meth:`.linear.LinearResponse.solve_coulomb` per load and angle (then not linear in F0);
-    ``dynamic_symmetric`` (dynamic method) relaxes with +F0 and -F0 and takes half the
-    difference of the relaxed states: the static layer's own residual imbalance (and any
-    drift during the relaxation) cancels, as does the even part of the non-linearity.
-
+    ``dynamic_baseline`` (dynamic method, state form): ``"static"`` subtracts the static
+    layer; ``"relaxed"`` subtracts the layer relaxed once more without load under the
+    same criterion (one more relaxation per layer), so that the part of the prepared
+    layer's residual imbalance that the relaxation removes is not counted as response.
     A layer whose outcome is not ``static`` gives a dataset with no load and its outcome.
     """
     if method not in METHODS:
@@ -204,20 +205,24 @@ def respond(layer_ds, thetas=(0.0, -60.0, 60.0), n_loads=DEFAULT_N_LOADS, *, met
                                           strip["depth_n"], w=w, b=strip_b)
     else:
         mod = _dynamic_module()
-        prof = lambda res: _dynamic_profiles(res, ds, contacts, (f_t0, f_n0), t_load, t_over_h,
-                                             h, strip, w, strip_b, ys, L)
-        sigma, sums, info_arr = prof(mod.respond_dynamic(ds, loads, thetas, F0, **dynamic_kwargs))
-        if dynamic_symmetric:
-            s_m, sums_m, _ = prof(mod.respond_dynamic(ds, loads, thetas, -F0, **dynamic_kwargs))
-            sigma = 0.5 * (sigma - s_m)
-            sums = 0.5 * (sums - sums_m)
-        extra = {"dynamic_symmetric": int(bool(dynamic_symmetric))}
+        if dynamic_baseline not in ("static", "relaxed"):
+            raise ValueError(f"dynamic_baseline must be 'static' or 'relaxed', got {dynamic_baseline!r}")
+        base = (contacts, (f_t0, f_n0))
+        if dynamic_baseline == "relaxed":
+            st0 = mod.respond_dynamic(ds, loads[:1], [0.0], 0.0, **dynamic_kwargs)[0][0]
+            if "dfn" in st0:
+                raise ValueError("dynamic_baseline='relaxed' needs relaxed states, not dfn/dft")
+            base = _state_contacts(st0, ys, L)
+        res = mod.respond_dynamic(ds, loads, thetas, F0, **dynamic_kwargs)
+        sigma, sums, info_arr = _dynamic_profiles(res, ds, contacts, base, t_load, t_over_h,
+                                                  h, strip, w, strip_b, ys, L)
+        extra = {"dynamic_baseline": dynamic_baseline}
         long = {"n_opened": "contacts opened during the relaxation",
                 "n_closed": "contacts closed during the relaxation",
                 "n_slid": "contacts that reached the Coulomb limit during the relaxation",
                 "steps": "DEM steps of the relaxation",
                 "static": "1 if the relaxation met the static criterion"}
-        info = {k: (long[k] + " (-1: not reported; +F0 run)", "1", v) for k, v in info_arr.items()}
+        info = {k: (long[k] + " (-1: not reported)", "1", v) for k, v in info_arr.items()}
     info["sum_nn"] = ("integral over one period of bottom sigma_nn dt, / F0 (expected cos theta)",
                       "1", sums[0] / F0)
     info["sum_tn"] = ("integral over one period of bottom sigma_tn dt, / F0 (expected sin theta)",

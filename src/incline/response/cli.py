@@ -12,7 +12,7 @@ def _respond(args):
     layer = read_netcdf(args.layer)
     out = respond(layer, args.theta, args.loads, method=args.method, seed=args.seed, w=args.w,
                   F0=args.F0, strip_b=args.strip, store_forces=args.store_forces,
-                  slip_iterations=args.slip_iterations, dynamic_symmetric=args.symmetric)
+                  slip_iterations=args.slip_iterations, dynamic_baseline=args.baseline)
     wild = {k: layer.attrs[k] for k in ("prep", "alpha", "seed") if k in layer.attrs}
     write_netcdf(out, args.out, config=vars_config(args), **wild)
     return 0
@@ -52,8 +52,9 @@ def register(sub):
     p.add_argument("--slip-iterations", type=int, default=0,
                    help="linear method: Coulomb active-set correction with at most this many "
                         "re-solves per load and angle (default 0: the plain linear response)")
-    p.add_argument("--symmetric", action="store_true",
-                   help="dynamic method: relax with +F0 and -F0 and take half the difference")
+    p.add_argument("--baseline", choices=["static", "relaxed"], default="static",
+                   help="dynamic method: subtract the static layer, or the layer relaxed once "
+                        "more without load (default static)")
     p.add_argument("--out", required=True, help="output netCDF")
     p.set_defaults(func=_respond)
 
