@@ -151,7 +151,7 @@ def test_cli_respond_and_profiles(tmp_path, monkeypatch, packing):
     prof = tmp_path / "profiles.nc"
     assert cli.main(["profiles", *outs, "--out", str(prof)]) == 0
     p = io.read_netcdf(prof)
-    assert p.attrs["n_loads"] == 6 and p.attrs["n_layers"] == 2
+    assert p.attrs["n_loads"] == 6 and p.attrs["n_layers"] == 1 and p.attrs["n_files"] == 2
     np.testing.assert_allclose(p.theta.values, [0.0, -60.0])
 
 
@@ -223,3 +223,16 @@ def test_coulomb_corrected_response_keeps_the_sum_rules(packing):
     np.testing.assert_allclose(r.sum_nn.values[ok], np.broadcast_to(np.cos(th), ok.shape)[ok], atol=1e-10)
     np.testing.assert_allclose(r.sum_tn.values[ok], np.broadcast_to(np.sin(th), ok.shape)[ok], atol=1e-10)
     assert r.attrs["coulomb_correction"] == 3 and "n_slid" in r and "n_opened" in r
+
+
+def test_load_batches_of_one_layer_count_as_one_layer(packing):
+    from incline.response.loads import choose_load_grains
+    g = choose_load_grains(packing, 4, 1)
+    a = respond(packing, [0.0], load_grains=g[:2])
+    b = respond(packing, [0.0], load_grains=g[2:])
+    whole = respond(packing, [0.0], load_grains=g)
+    p = reduce_profiles([a, b])
+    assert p.attrs["n_layers"] == 1 and p.attrs["n_files"] == 2 and p.attrs["n_loads"] == 4
+    np.testing.assert_allclose(p.sigma.values, reduce_profiles([whole]).sigma.values, rtol=1e-13)
+    with pytest.raises(ValueError, match="two response files"):
+        reduce_profiles([a, a])

@@ -141,8 +141,14 @@ def reduce_profiles(dsets) -> xr.Dataset:
     if not dsets:
         raise ValueError("no response dataset given")
     use = [d for d in dsets if d.attrs.get("outcome") == "static" and d.sizes.get("load", 0) > 0]
-    n_flow = sum(d.attrs.get("outcome") != "static" for d in dsets)
-    n_empty = sum(d.attrs.get("outcome") == "static" and d.sizes.get("load", 0) == 0 for d in dsets)
+    # a layer may come in several files (load batches): count layers, not files
+    key = lambda k, d: (d.attrs.get("prep"), d.attrs.get("alpha"), d.attrs.get("seed", f"file{k}"),
+                        d.attrs.get("y_surface"))
+    keys = [key(k, d) for k, d in enumerate(dsets)]
+    flow = {kk for kk, d in zip(keys, dsets) if d.attrs.get("outcome") != "static"}
+    used = {kk for kk, d in zip(keys, dsets) if d.attrs.get("outcome") == "static" and d.sizes.get("load", 0) > 0}
+    empty = {kk for kk, d in zip(keys, dsets) if d.attrs.get("outcome") == "static"} - used
+    n_flow, n_empty = len(flow), len(empty)
     if not use:
         raise ValueError(f"none of the {len(dsets)} response files has a static layer with "
                          f"loads ({n_flow} flowing): no profile to average")
@@ -151,7 +157,13 @@ def reduce_profiles(dsets) -> xr.Dataset:
     nl = s.shape[0]
     mean = s.mean(axis=0)
     std = s.std(axis=0, ddof=1) if nl > 1 else np.full_like(mean, np.nan)
-    hs = np.array([d.attrs["h"] for d in use]); deps = np.array([d.attrs["depth"] for d in use])
+    ids = {id(d) for d in use}
+    per_layer = {kk: d for kk, d in zip(keys, dsets) if id(d) in ids}
+    hs = np.array([d.attrs["h"] for d in per_layer.values()])
+    deps = np.array([d.attrs["depth"] for d in per_layer.values()])
+    loads_seen = [(kk, int(g)) for kk, d in zip(keys, dsets) if id(d) in ids for g in d["load_grain"].values]
+    if len(set(loads_seen)) != len(loads_seen):
+        raise ValueError("the same load grain of the same layer appears in two response files")
     ref = use[0]
     coords = {c: ref[c] for c in ("theta", "component", "t")}
     out = xr.Dataset({
@@ -166,9 +178,9 @@ def reduce_profiles(dsets) -> xr.Dataset:
     out.attrs.update({
         "h": float(hs.mean()), "h_min": float(hs.min()), "h_max": float(hs.max()),
         "depth": float(deps.mean()), "depth_min": float(deps.min()), "depth_max": float(deps.max()),
-        "n_loads": int(nl), "n_layers": len(use), "n_layers_flowing": int(n_flow),
+        "n_loads": int(nl), "n_layers": len(used), "n_files": len(use), "n_layers_flowing": int(n_flow),
         "n_layers_without_loads": int(n_empty),
-        "layer_seeds": [int(d.attrs.get("seed", -1)) for d in use],
+        "layer_seeds": sorted({int(d.attrs.get("seed", -1)) for d in use}),
     })
     for k in ("prep", "alpha", "method", "w", "w_meaning", "kernel", "strip_b", "F0"):
         if k in ref.attrs:
