@@ -182,3 +182,32 @@ def test_tsuji_input_matches_our_damping():
     with pytest.raises(ValueError, match="Tsuji"):
         export.tsuji_input_for(2.0)
     assert math.isclose(export.tsuji_alpha(0.0), 1.2728)
+
+
+@pytest.mark.parametrize("pair", export.PAIR_STYLES)
+def test_exported_script_continues_the_layer_in_lammps(lmp_class, static_layer, tmp_path, pair):
+    # the script a user runs (`lmp -in in.incline`), as written, for 500 steps
+    export.write_lammps(static_layer, tmp_path, pair=pair, nsteps=500)
+    lmp = lmp_class(cmdargs=["-log", "none", "-screen", "none"])
+    cwd = os.getcwd()
+    os.chdir(tmp_path)
+    try:
+        lmp.file(export.SCRIPT_NAME)
+        ke = lmp.extract_variable("ke_grain")
+        nloc = lmp.extract_global("nlocal")
+        order = np.argsort(np.array(lmp.numpy.extract_atom("id"))[:nloc])
+        x = np.array(lmp.numpy.extract_atom("x"))[:nloc][order]
+        assert lmp.extract_global("ntimestep") == 500
+    finally:
+        os.chdir(cwd)
+        lmp.close()
+    assert (tmp_path / "final.data").is_file() and (tmp_path / "traj.lammpstrj").is_file()
+    assert nloc == static_layer.n
+    # springs restart at zero: every contact must slide by f_t / kt again to recover its
+    # friction force (up to mu f_n / kt ~ 0.5 * 10 / 500 = 0.01 <d> at the base), so grains
+    # move by a few of those over a column (measured 0.023 <d>), but the layer holds
+    assert ke < 1e-3
+    mob = static_layer.fixed == 0
+    dx = np.mod(x[mob, 0] - static_layer.x[mob] + 0.5 * static_layer.L, static_layer.L) - 0.5 * static_layer.L
+    assert np.max(np.hypot(dx, x[mob, 1] - static_layer.y[mob])) < 0.05
+    assert np.array_equal(x[~mob, :2], np.c_[static_layer.x, static_layer.y][~mob])  # frozen base
