@@ -65,6 +65,10 @@ def test_restart_follows_the_same_trajectory_bit_for_bit(tmp_path):
     for a, b in zip(_springs(resumed), _springs(straight)):
         assert np.array_equal(a, b)
     assert resumed.step == straight.step == 2500 + 3000
+    # and so are the Layer datasets written at the end
+    la = layer_dataset(straight, prep="RL", seed=1, outcome="flowing")
+    lb = layer_dataset(resumed, prep="RL", seed=1, outcome="flowing")
+    assert la.identical(lb)
 
 
 def test_restart_during_relaxation_with_global_damping(tmp_path):
