@@ -35,9 +35,9 @@ scales:
   # About an hour on 2 cores: enough layers and loads for visibly converged averages.
   small:
     preps: [GG, RL, AV]
-    alphas: [0, 5, 10, 15, 18]
-    seeds: [0, 1, 2]
-    n_grains: 900
+    alphas: [0, 5, 10, 15, 18, 20]
+    seeds: [0, 1, 2, 3]
+    n_grains: 1600
     aspect: 0.1667
     max_time: 300
     n_loads: 12

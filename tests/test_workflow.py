@@ -104,7 +104,7 @@ def test_overrides_reach_the_commands(wf):
 
 
 def test_paper_and_small_scales_resolve(wf):
-    for scale, n in (("small", 3 * 5 * 3), ("paper", (14 + 9 + 10) * 10)):
+    for scale, n in (("small", 3 * 6 * 4), ("paper", (14 + 9 + 10) * 10)):
         out = snakemake(wf, "-n", "--cores", "2", "--quiet", "rules", "--config",
                         f"scale={scale}")
         assert job_counts(out.stdout + out.stderr)["prepare"] == n, scale
