@@ -128,7 +128,7 @@ def _dynamic_profiles(res, ds, contacts, base, t_load, t_over_h, h, strip, w, b,
 def respond(layer_ds, thetas=(0.0, -60.0, 60.0), n_loads=DEFAULT_N_LOADS, *, method="linear",
             seed=None, w=COARSE_GRAINING_W, F0=DEFAULT_F0, t_over_h=T_OVER_H, strip_b=STRIP_B,
             eps=QUASI_SLIDING_EPS, reg=REGULARISATION, surface_tol=SURFACE_TOL,
-            load_grains=None, store_forces=False, slip_iterations=0, dynamic_baseline="static",
+            load_grains=None, store_forces=False, slip_iterations=0, dynamic_baseline="relaxed",
             **dynamic_kwargs):
     """Per-load bottom profiles of one layer (see :mod:`.profiles` for depth and kernel).
 
@@ -141,7 +141,7 @@ def respond(layer_ds, thetas=(0.0, -60.0, 60.0), n_loads=DEFAULT_N_LOADS, *, met
     ``store_forces`` keeps the per-contact force changes ``dfn``, ``dft`` (static frame);
     ``slip_iterations > 0`` (linear method) applies the Coulomb active-set correction of
     :meth:`.linear.LinearResponse.solve_coulomb` per load and angle (then not linear in F0);
-    ``dynamic_baseline`` (dynamic method, state form): ``"static"`` subtracts the static
+    ``dynamic_baseline`` (dynamic method, state form; default ``"relaxed"``): ``"static"`` subtracts the static
     layer; ``"relaxed"`` subtracts the layer relaxed once more without load under the
     same criterion (one more relaxation per layer), so that the part of the prepared
     layer's residual imbalance that the relaxation removes is not counted as response.

@@ -52,7 +52,7 @@ def register(sub):
     p.add_argument("--slip-iterations", type=int, default=0,
                    help="linear method: Coulomb active-set correction with at most this many "
                         "re-solves per load and angle (default 0: the plain linear response)")
-    p.add_argument("--baseline", choices=["static", "relaxed"], default="static",
+    p.add_argument("--baseline", choices=["static", "relaxed"], default="relaxed",
                    help="dynamic method: subtract the static layer, or the layer relaxed once "
                         "more without load (default static)")
     p.add_argument("--out", required=True, help="output netCDF")

@@ -1,7 +1,12 @@
 """Overload response by dynamic relaxation (the paper's method), on the DEM engine.
 
-For each load grain and angle theta, the DEM restarts from the static layer (positions,
-springs), a constant force F0 (sin theta, -cos theta) in the simulation frame (that is
+The static layer is first relaxed once more, unloaded, to a tighter criterion: every
+mobile grain's unbalanced force below ``RESPONSE_TOL / N_mobile`` of its weight (and the
+same for torques, KE below 1e-12), so that the residual forces of the whole layer add up
+to at most ~RESPONSE_TOL <m> g: with the layer criterion alone (1e-4 per grain) a
+3600-grain layer's residuals add up to ~0.1 <m> g, 10 % of F0, which the difference of
+two states would count as response. For each load grain and angle theta, the DEM restarts
+from that relaxed baseline (positions, springs), a constant force F0 (sin theta, -cos theta) in the simulation frame (that is
 F0 (sin theta t_hat + cos theta n_hat)) is applied at the grain's centre, and the layer
 is relaxed to the DEM's static criterion under the global relaxation damping
 (``incline.dem.engine.GAMMA_RELAX``; it changes the path, not the equilibrium reached,
@@ -22,6 +27,22 @@ from ..dem.engine import GAMMA_RELAX, StaticCriterion
 from ..dem.state import simulation_from_layer
 
 SLIDE_TOL = 1e-9
+RESPONSE_TOL = 1e-3   # <m> g: the largest summed residual force tolerated in a response
+
+
+def response_criterion(layer_ds, force_tol=None):
+    """The tight static criterion of the response relaxations (see the module docstring)."""
+    a = layer_ds.attrs
+    n_mob = max(1, int(np.sum(layer_ds["fixed"].values == 0)))
+    tol = force_tol if force_tol is not None else min(a.get("prep_force_tol", 1e-4), RESPONSE_TOL / n_mob)
+    return StaticCriterion(force_tol=tol, ke_tol=1e-12, hold_time=a.get("prep_hold_time", 1.0))
+
+
+def relaxed_baseline(layer_ds, crit, max_time=200.0, gamma=GAMMA_RELAX):
+    """The layer relaxed, unloaded, to ``crit``: the Simulation, and whether it got there."""
+    sim = simulation_from_layer(layer_ds)
+    outcome = sim.run_to_static(max_time, gamma=gamma, criterion=crit, label="baseline")
+    return sim, outcome == "static"
 
 
 def _pairs(i, j):
@@ -33,8 +54,8 @@ def respond_dynamic(layer_ds, load_grains, thetas, F0, max_time=200.0, gamma=GAM
                     force_tol=None, **_ignored):
     """Relaxed states for every (load grain, theta); see the module docstring."""
     a = layer_ds.attrs
-    crit = StaticCriterion(force_tol=force_tol or a.get("prep_force_tol", 1e-4),
-                           ke_tol=a.get("prep_ke_tol", 1e-8), hold_time=a.get("prep_hold_time", 1.0))
+    crit = response_criterion(layer_ds, force_tol)
+    base_sim, base_ok = relaxed_baseline(layer_ds, crit, max_time, gamma)
     mu = a["mu"]
     fn0, ft0 = layer_ds["fn"].values, layer_ds["ft"].values
     before = _pairs(layer_ds["contact_i"].values, layer_ds["contact_j"].values)
@@ -45,7 +66,7 @@ def respond_dynamic(layer_ds, load_grains, thetas, F0, max_time=200.0, gamma=GAM
     for g in load_grains:
         row = []
         for th in thetas:
-            sim = simulation_from_layer(layer_ds)
+            sim = _copy(base_sim)
             fx = np.zeros(sim.n)
             fy = np.zeros(sim.n)
             t = math.radians(th)
@@ -64,10 +85,16 @@ def respond_dynamic(layer_ds, load_grains, thetas, F0, max_time=200.0, gamma=GAM
                 "fn": c["fn"], "ft": c["ft"],
                 "diagnostics": {"n_opened": len(before - after), "n_closed": len(after - before),
                                 "n_slid": len(slid), "steps": sim.step - step0,
-                                "static": int(outcome == "static")},
+                                "static": int(outcome == "static" and base_ok)},
             })
         results.append(row)
     return results
+
+
+def _copy(sim):
+    """An independent copy of a Simulation (same state, same springs)."""
+    from ..dem.state import simulation_from_state, state_dataset
+    return simulation_from_state(state_dataset(sim))
 
 
 def _sorted_forces(ds):
