@@ -185,7 +185,7 @@ def reduce_profiles(dsets) -> xr.Dataset:
     for k in ("prep", "alpha", "method", "w", "w_meaning", "kernel", "strip_b", "F0"):
         if k in ref.attrs:
             out.attrs[k] = ref.attrs[k]
-    for k in ("t_kernel_std_over_h", "w_F"):
+    for k in ("t_kernel_std_over_h", "w_F", "L"):
         if all(k in d.attrs for d in use):
             out.attrs[k] = float(np.mean([d.attrs[k] for d in use]))
     return out
