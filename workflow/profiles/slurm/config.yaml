@@ -31,15 +31,22 @@ default-resources:
   mem_mb: 1000
   runtime: 30
 
-# The many short response jobs (one per layer and load batch: 13 500 at the paper's scale
-# with load_batch: 1, 1350 with the default load_batch: null) go to SLURM in groups of 20: a
-# group is one SLURM job that runs its 20 response jobs one after the other on one CPU
-# (runtime summed, memory the largest), so that a paper-scale run submits hundreds of jobs.
-# The layers (`prepare`, minutes to an hour each) are submitted one job each.
+# The many short jobs of a layer, its response (one job per layer and load batch: 330 at the
+# paper's scale with the default load_batch: null, 4290 with load_batch: 1) and its micro
+# analysis (330), seconds each, go to SLURM in groups of 20: a group is one SLURM job that runs
+# its 20 jobs one after the other on one CPU (runtime summed, memory the largest; see `cores`
+# below), so that a paper-scale run submits hundreds of jobs, not thousands.  The layers
+# (`prepare`, `prepare_scan`: minutes to an hour each) are submitted one job each.
 groups:
-  respond: respond
+  respond: per_layer
+  micro: per_layer
 group-components:
-  respond: 20
+  per_layer: 20
+# --cores bounds each group job: with 1, a group's jobs run one after the other on one CPU
+# (without it a group of 20 would ask for 20 CPUs and 20 x mem_mb).  It also caps every rule's
+# threads, so raise it with the largest `threads:` of a rule (all are 1 today).  It does not
+# limit how many SLURM jobs run at once: `jobs` does.
+cores: 1
 
 # Job status through sacct (the plugin's default where sacct exists): it needs the cluster's
 # accounting (slurmdbd), which every production cluster has.  On a cluster without it, use
