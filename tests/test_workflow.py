@@ -113,3 +113,20 @@ def test_paper_and_small_scales_resolve(wf):
 def test_lint_is_clean(wf):
     out = snakemake(wf, "--lint", check=False)
     assert "Congratulations" in out.stdout + out.stderr, out.stdout + out.stderr
+
+
+def test_every_command_of_the_dry_run_parses(wf):
+    """Each job's `incline` command line is accepted by the incline parser (option names of
+    the rules and of the modules' command lines agree)."""
+    import shlex
+
+    from incline.cli import build_parser
+
+    out = snakemake(wf, "-n", "-p", "--cores", "1", "--config", "prepare_options={gg_scheme: full}")
+    commands = [line.split("incline ", 1)[1].split(" > ", 1)[0]
+                for line in out.stdout.splitlines() if "incline " in line and " > " in line]
+    assert {c.split()[0] for c in commands} >= {"prepare", "micro", "micro-aggregate",
+                                               "alpha-c", "outcomes"}
+    parser = build_parser()
+    for c in commands:
+        parser.parse_args(shlex.split(c.replace("{", "").replace("}", "")))

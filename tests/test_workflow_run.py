@@ -19,7 +19,7 @@ pytestmark = [pytest.mark.slow,
 
 REDUCED = [
     "preps=[RL,AV]", "alphas=[0,30]", "seeds=[0]", "n_grains=60", "aspect=0.5", "max_time=40",
-    "n_loads=3", "thetas=[0,-60]", "coarse_graining_w=2.0",
+    "n_loads=3", "load_batch=2", "thetas=[0,-60]", "coarse_graining_w=2.0",
     "alpha_c={preps: [RL], alphas: [10, 30], seeds: [0], n_grains: 60, aspect: 0.5, max_time: 40}",
 ]
 RES = "results/smoke"
@@ -94,6 +94,21 @@ def test_response_sum_rules(run):
         assert np.allclose(r["sum_tn"].values, np.sin(th), atol=0.01), f
 
 
+def test_load_batches_split_the_loads(run):
+    """Two response jobs per static layer (3 loads by 2): the same load grains as one job."""
+    wf, _ = run
+    from incline.response.loads import choose_load_grains
+    for layer in sorted((wf / RES / "layers").rglob("seed*.nc")):
+        lay = read_netcdf(layer)
+        if lay.attrs["outcome"] != "static":
+            continue
+        d = wf / RES / "response" / layer.parent.parent.name / layer.parent.name / layer.stem
+        b0, b1 = read_netcdf(d / "batch0.nc"), read_netcdf(d / "batch1.nc")
+        want = choose_load_grains(lay, 3, int(lay.attrs["seed"]))
+        got = np.concatenate([b0["load_grain"].values, b1["load_grain"].values])
+        assert b0.sizes["load"] == min(2, want.size) and np.array_equal(got, want)
+
+
 def test_table_rows_are_the_fits(run):
     wf, _ = run
     s = read_netcdf(wf / RES / "summary.nc")
@@ -148,7 +163,8 @@ def test_intermediate_datasets(run):
         static = sum(1 for q, a, o in zip(out["layer_prep"].values, out["layer_alpha"].values,
                                           out["layer_outcome"].values)
                      if q == p.attrs["prep"] and a == p.attrs["alpha"] and o == "static")
-        assert p.attrs["n_layers"] == static and p.attrs["n_loads"] <= 3 * static
+        assert len(set(np.atleast_1d(p.attrs["layer_seeds"]))) == static
+        assert p.attrs["n_loads"] <= 3 * static
         assert (p["sigma_std"].values > 0).all()
     ac = read_netcdf(wf / RES / "alpha_c/RL.nc")
     f = ac["static_fraction"].values

@@ -203,7 +203,10 @@ def collect(outcomes, profiles=(), fits=(), micro=(), alpha_c=(), snapshot=None,
             arrs["sigma"][i, j] = d["sigma"].transpose("theta", "component", "t").values
             arrs["sigma_std"][i, j] = d["sigma_std"].transpose("theta", "component", "t").values
             n_loads[i, j] = int(d.attrs.get("n_loads", 0))
-            n_layers[i, j] = int(d.attrs.get("n_layers", 0))
+            # distinct layers: with load batches a layer gives several response files
+            seeds = np.atleast_1d(d.attrs.get("layer_seeds", []))
+            n_layers[i, j] = (len(set(int(v) for v in seeds)) if seeds.size
+                              else int(d.attrs.get("n_layers", 0)))
             prof_h[i, j] = float(d.attrs.get("h", np.nan))
             depth[i, j] = float(d.attrs.get("depth", np.nan))
         fitv = {n: np.full((nP, nA), np.nan) for n in FIT_SCALARS}

@@ -35,10 +35,12 @@ def _respond_batch(args) -> int:
         seed = int(layer.attrs.get("seed", 0) if args.seed is None else args.seed)
         grains = choose_load_grains(layer, args.loads, seed)
         part = grains[args.batch * args.batch_size:(args.batch + 1) * args.batch_size]
-        if part.size == 0:
-            raise ValueError(f"batch {args.batch} of size {args.batch_size} is empty: the layer "
-                             f"has {grains.size} load points")
-        out = respond(layer, args.theta, args.loads, load_grains=part, **kw)
+        if part.size:
+            out = respond(layer, args.theta, args.loads, load_grains=part, **kw)
+        else:   # fewer load points than batches: an empty batch, same variables and attributes
+            out = respond(layer, args.theta, args.loads, load_grains=grains[:1], **kw)
+            out = out.isel(load=slice(0, 0))
+            out.attrs["n_loads"] = 0
         out.attrs["load_batch"] = int(args.batch)
         out.attrs["load_batch_size"] = int(args.batch_size)
         print(f"{part.size} loads (batch {args.batch}) of {grains.size}")
