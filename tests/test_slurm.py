@@ -15,6 +15,7 @@ fail: CI has root and Debian's packages, so a skip there would hide a broken clu
 """
 from __future__ import annotations
 
+import fcntl
 import os
 import re
 import shutil
@@ -87,19 +88,25 @@ def cluster():
         _unavailable("starting a SLURM cluster needs root")
     if shutil.which("apt-get") is None and shutil.which("slurmctld") is None:
         _unavailable("neither SLURM nor apt-get (to install it) is available")
+    # one test session at a time on the machine's one cluster (another checkout's `make test`
+    # would otherwise stop it under this one)
+    STATE.parent.mkdir(parents=True, exist_ok=True)
+    lock = open(STATE.parent / "incline-slurm.lock", "w")
+    fcntl.flock(lock, fcntl.LOCK_EX)
     was_running = _alive("slurmctld")
-    t0 = time.monotonic()
-    out = subprocess.run(["bash", str(SETUP)], capture_output=True, text=True, timeout=900)
-    if out.returncode == 3:
-        _unavailable(out.stderr.strip().splitlines()[-1])
-    if out.returncode != 0:
-        pytest.fail(f"tests/slurm/setup.sh failed ({out.returncode}):\n{out.stderr[-4000:]}")
-    print(f"SLURM cluster up in {time.monotonic() - t0:.1f} s")
     try:
+        t0 = time.monotonic()
+        out = subprocess.run(["bash", str(SETUP)], capture_output=True, text=True, timeout=900)
+        if out.returncode == 3:
+            _unavailable(out.stderr.strip().splitlines()[-1])
+        if out.returncode != 0:
+            pytest.fail(f"tests/slurm/setup.sh failed ({out.returncode}):\n{out.stderr[-4000:]}")
+        print(f"SLURM cluster up in {time.monotonic() - t0:.1f} s")
         yield
     finally:
         if not was_running:  # leave a cluster started by hand before the tests as it was
             subprocess.run(["bash", str(STOP)], timeout=120)
+        lock.close()
 
 
 def copy_workflow(dest: Path) -> Path:
