@@ -203,3 +203,23 @@ def test_loud_failures_name_step_and_grains():
         Simulation([1.0], [5.0], [0.5], [1e-3], [0], 10.0, m, 0.0)
     with pytest.raises(ValueError, match="restitution"):
         ContactModel(restitution=1.5)
+
+
+def test_one_thread_fused_kernel_is_bit_identical_to_the_parallel_one():
+    import numba
+    if numba.config.NUMBA_NUM_THREADS < 2:
+        pytest.skip("numba has a single thread here: nothing to compare")
+    runs = []
+    for threads in (1, 2):
+        sim = rain_layer(n=200, L=20.0, seed=8, alpha=12.0)
+        sim.serial_below = 0          # let the 2-thread run use the parallel kernels
+        nt = numba.get_num_threads()
+        numba.set_num_threads(threads)
+        try:
+            sim.run(3000)
+        finally:
+            numba.set_num_threads(nt)
+        runs.append(sim)
+    a, b = runs
+    for k in ("x", "y", "vx", "vy", "w", "fx", "fy", "tq", "xi"):
+        np.testing.assert_array_equal(getattr(a, k), getattr(b, k))

@@ -28,10 +28,22 @@ ERR_OVERLAP = -2
 ERR_BOX = -3
 
 
+@njit(inline="always", **NUMBA_OPTS)
+def _min_image(dx, L):
+    """Nearest periodic image of a separation |dx| < 1.5 L: the same result as
+    dx - L * rint(dx / L) there (L / 2 is exact; ties stay unshifted), without a division."""
+    h = 0.5 * L
+    if dx > h:
+        return dx - L
+    if dx < -h:
+        return dx + L
+    return dx
+
+
 @njit(**NUMBA_OPTS)
 def _within_cutoff(x, y, radius, L, skin, i, j):
     dx = x[j] - x[i]
-    dx -= L * np.rint(dx / L)
+    dx = _min_image(dx, L)
     dy = y[j] - y[i]
     rc = radius[i] + radius[j] + skin
     return dx * dx + dy * dy < rc * rc
@@ -195,62 +207,107 @@ def pair_eta(pi, pj, mass, fixed, eta_coef):
     return out
 
 
+@njit(inline="always", **NUMBA_OPTS)
+def _pair_law(i, j, x, y, vx, vy, w, radius, s, eta_p, kn, kt, mu, dt, L, update_history,
+              max_overlap_frac):
+    """Contact law of one pair: (F_x, F_y on j, f_t, f_n, new spring, too deep?, touching?).
+
+    The spring advances by v_t dt when update_history and is rescaled on sliding; a pair
+    out of contact gets zero forces and (with update_history) a zero spring.
+    """
+    dx = x[j] - x[i]
+    dx = _min_image(dx, L)
+    dy = y[j] - y[i]
+    rs = radius[i] + radius[j]
+    r2 = dx * dx + dy * dy
+    if r2 >= rs * rs:
+        return 0.0, 0.0, 0.0, 0.0, (0.0 if update_history else s), False, False
+    r = math.sqrt(r2)
+    nx = dx / r
+    ny = dy / r
+    delta = rs - r
+    rmin = radius[i] if radius[i] < radius[j] else radius[j]
+    deep = delta > max_overlap_frac * rmin
+    dvx = vx[j] - vx[i]
+    dvy = vy[j] - vy[i]
+    vn = dvx * nx + dvy * ny
+    vt = -dvx * ny + dvy * nx - (radius[i] * w[i] + radius[j] * w[j])
+    fn = kn * delta - eta_p * vn
+    if fn < 0.0:
+        fn = 0.0
+    if update_history:
+        s += vt * dt
+    ft = -kt * s
+    fmax = mu * fn
+    if ft > fmax:
+        ft = fmax
+        s = -ft / kt if kt > 0.0 else 0.0
+    elif ft < -fmax:
+        ft = -fmax
+        s = -ft / kt if kt > 0.0 else 0.0
+    return fn * nx - ft * ny, fn * ny + ft * nx, ft, fn, s, deep, True
+
+
 @njit(parallel=True, **NUMBA_OPTS)
 def pair_forces(x, y, vx, vy, w, radius, pi, pj, xi, eta, pfx, pfy, pft, pfn,
                 kn, kt, mu, dt, L, update_history, max_overlap_frac, bad):
-    """Contact force of every pair (force on j; see module docstring).
+    """Contact force of every pair (force on j; see module docstring), stored per pair.
 
-    With update_history, the tangential springs advance by v_t dt and are rescaled on
-    sliding; pairs out of contact get xi = 0. bad[0] receives a pair whose overlap exceeds
-    max_overlap_frac times the smaller radius (-1 if none).
+    bad[0] receives a pair whose overlap exceeds max_overlap_frac times the smaller
+    radius (-1 if none).
     """
     for p in prange(pi.shape[0]):
-        i = pi[p]
-        j = pj[p]
-        dx = x[j] - x[i]
-        dx -= L * np.rint(dx / L)
-        dy = y[j] - y[i]
-        rs = radius[i] + radius[j]
-        r2 = dx * dx + dy * dy
-        if r2 >= rs * rs:
-            pfx[p] = 0.0
-            pfy[p] = 0.0
-            pft[p] = 0.0
-            pfn[p] = 0.0
-            if update_history:
-                xi[p] = 0.0
-            continue
-        r = math.sqrt(r2)
-        nx = dx / r
-        ny = dy / r
-        delta = rs - r
-        rmin = radius[i] if radius[i] < radius[j] else radius[j]
-        if delta > max_overlap_frac * rmin:
+        fxp, fyp, ft, fn, sp, deep, _ = _pair_law(pi[p], pj[p], x, y, vx, vy, w, radius, xi[p],
+                                                  eta[p], kn, kt, mu, dt, L, update_history,
+                                                  max_overlap_frac)
+        if deep:
             bad[0] = p
-        dvx = vx[j] - vx[i]
-        dvy = vy[j] - vy[i]
-        vn = dvx * nx + dvy * ny
-        vt = -dvx * ny + dvy * nx - (radius[i] * w[i] + radius[j] * w[j])
-        fn = kn * delta - eta[p] * vn
-        if fn < 0.0:
-            fn = 0.0
-        s = xi[p]
         if update_history:
-            s += vt * dt
-        ft = -kt * s
-        fmax = mu * fn
-        if ft > fmax:
-            ft = fmax
-            s = -ft / kt if kt > 0.0 else 0.0
-        elif ft < -fmax:
-            ft = -fmax
-            s = -ft / kt if kt > 0.0 else 0.0
-        if update_history:
-            xi[p] = s
-        pfx[p] = fn * nx - ft * ny
-        pfy[p] = fn * ny + ft * nx
+            xi[p] = sp
+        pfx[p] = fxp
+        pfy[p] = fyp
         pft[p] = ft
         pfn[p] = fn
+
+
+@njit(**NUMBA_OPTS)
+def pair_forces_scatter(x, y, vx, vy, w, radius, mass, pi, pj, xi, eta, pft, pfn, kn, kt, mu,
+                        dt, L, update_history, max_overlap_frac, bad, gx, gy, extfx, extfy,
+                        fx, fy, tq):
+    """One-thread fusion of pair_forces and accumulate, bit-identical to them.
+
+    Pairs are sorted by (i, j), so scanning them in order adds each grain's contacts in
+    order of partner index, as accumulate's CSR does; the sums start at zero and gravity
+    and external forces are added last, as there.
+    """
+    n = radius.shape[0]
+    for g in range(n):
+        fx[g] = 0.0
+        fy[g] = 0.0
+        tq[g] = 0.0
+    for p in range(pi.shape[0]):
+        i = pi[p]
+        j = pj[p]
+        fxp, fyp, ft, fn, sp, deep, touch = _pair_law(i, j, x, y, vx, vy, w, radius, xi[p], eta[p],
+                                                      kn, kt, mu, dt, L, update_history,
+                                                      max_overlap_frac)
+        if deep:
+            bad[0] = p
+        if update_history:
+            xi[p] = sp
+        pft[p] = ft
+        pfn[p] = fn
+        if touch:
+            fx[i] -= fxp
+            fy[i] -= fyp
+            fx[j] += fxp
+            fy[j] += fyp
+        tq[i] += ft
+        tq[j] += ft
+    for g in range(n):
+        fx[g] = fx[g] + mass[g] * gx + extfx[g]
+        fy[g] = fy[g] + mass[g] * gy + extfy[g]
+        tq[g] = -radius[g] * tq[g]
 
 
 @njit(parallel=True, **NUMBA_OPTS)
@@ -308,7 +365,7 @@ def kick_drift(x, y, vx, vy, w, fx, fy, tq, mass, inertia, fixed, img, xb, yb,
         elif y[g] < y_lo or y[g] > y_hi:
             flags[2] = g + 1
         ddx = x[g] - xb[g]
-        ddx -= L * np.rint(ddx / L)
+        ddx = _min_image(ddx, L)
         ddy = y[g] - yb[g]
         if ddx * ddx + ddy * ddy > lim:
             moved += 1
@@ -358,7 +415,7 @@ def equilibrium_measures(fx, fy, tq, vx, vy, w, mass, inertia, radius, fixed, g)
 def run_kernel(nsteps, x, y, vx, vy, w, fx, fy, tq, img, radius, mass, inertia, fixed,
                extfx, extfy, xb, yb, pi, pj, xi, eta, ptr, pair, sign, pfx, pfy, pft, pfn,
                kn, kt, mu, dt, L, gx, gy, gamma, skin, y_lo, y_hi, max_overlap_frac,
-               check_every, force_tol, ke_tol, hold_checks, held, midstep, step0, out):
+               check_every, force_tol, ke_tol, hold_checks, held, midstep, step0, serial, out):
     """Advance up to nsteps velocity-Verlet steps with the given pair list.
 
     Forces fx, fy, tq must be those of the current state on entry (they are on exit).
@@ -369,7 +426,8 @@ def run_kernel(nsteps, x, y, vx, vy, w, fx, fy, tq, img, radius, mass, inertia, 
     the static criterion held for hold_checks consecutive checks (hold_checks <= 0
     disables it; checks fall on global steps step0 + s + 1 that are multiples of
     check_every, so they do not depend on when lists are rebuilt), or an error code.
-    out receives [fmax, tmax, ke, bad grain/pair].
+    out receives [fmax, tmax, ke, bad grain/pair]. serial selects the one-thread fused
+    force kernel (bit-identical to the parallel pair_forces + accumulate).
     """
     flags = np.zeros(3, np.int64)
     bad = -np.ones(1, np.int64)
@@ -388,12 +446,19 @@ def run_kernel(nsteps, x, y, vx, vy, w, fx, fy, tq, img, radius, mass, inertia, 
                 return ERR_BOX, s, held
             if flags[0] > 0:
                 return RUN_REBUILD, s, held
-        pair_forces(x, y, vx, vy, w, radius, pi, pj, xi, eta, pfx, pfy, pft, pfn,
-                    kn, kt, mu, dt, L, True, max_overlap_frac, bad)
+        if serial:
+            pair_forces_scatter(x, y, vx, vy, w, radius, mass, pi, pj, xi, eta, pft, pfn, kn, kt,
+                                mu, dt, L, True, max_overlap_frac, bad, gx, gy, extfx, extfy,
+                                fx, fy, tq)
+        else:
+            pair_forces(x, y, vx, vy, w, radius, pi, pj, xi, eta, pfx, pfy, pft, pfn,
+                        kn, kt, mu, dt, L, True, max_overlap_frac, bad)
         if bad[0] >= 0:
             out[3] = bad[0]
             return ERR_OVERLAP, s + 1, held
-        accumulate(radius, mass, ptr, pair, sign, pfx, pfy, pft, gx, gy, extfx, extfy, fx, fy, tq)
+        if not serial:
+            accumulate(radius, mass, ptr, pair, sign, pfx, pfy, pft, gx, gy, extfx, extfy,
+                       fx, fy, tq)
         final_kick(vx, vy, w, fx, fy, tq, mass, inertia, fixed, dt, gamma)
         if hold_checks > 0 and (step0 + s + 1) % check_every == 0:
             fm, tm, ke = equilibrium_measures(fx, fy, tq, vx, vy, w, mass, inertia, radius, fixed, g)

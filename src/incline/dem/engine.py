@@ -99,6 +99,7 @@ class Simulation:
         self.tq = z.copy()
         self.skin = float(skin)
         self.max_overlap_frac = float(max_overlap_frac)
+        self.serial_below = SERIAL_BELOW
         self.y_lo = float(np.min(self.y) - 5.0) if y_lo is None else float(y_lo)
         self.y_hi = float(np.max(self.y) + 100.0) if y_hi is None else float(y_hi)
         self.time = 0.0
@@ -221,7 +222,7 @@ class Simulation:
     def _threads(self):
         """One thread for small systems (see SERIAL_BELOW), all threads otherwise."""
         nt = numba.get_num_threads()
-        if self.n < SERIAL_BELOW and nt > 1:
+        if self.n < self.serial_below and nt > 1:
             numba.set_num_threads(1)
             try:
                 yield
@@ -250,7 +251,8 @@ class Simulation:
                 self.xb, self.yb, self.pi, self.pj, self.xi, self.eta, self.ptr, self.pair, self.sign,
                 self.pfx, self.pfy, self.pft, self.pfn, m.kn, m.kt, m.mu, self.dt, self.L, gx, gy,
                 float(gamma), self.skin, self.y_lo, self.y_hi, self.max_overlap_frac,
-                check_every, ftol, ketol, hold_checks, held, midstep, self.step, out)
+                check_every, ftol, ketol, hold_checks, held, midstep, self.step,
+                numba.get_num_threads() == 1, out)
             done += k
             self.step += k
             self.time = self.step * self.dt

@@ -9,7 +9,8 @@ outcome ``flowing``. Common to all:
   box**; h and phi are then measured, not imposed.
 * Substrate: a row of fixed, size-distributed discs (``incline.dem.grains.substrate``).
 * Final relaxation ("quench"): once the protocol's own dynamics have brought the kinetic
-  energy per grain below ``ke_switch`` (default 1e-3 <m> g <d>), a global viscous damping
+  energy per grain below ``ke_switch`` (default 1e-4 <m> g <d>; at 1e-3 the quench
+  shifted the mean friction mobilisation by +0.014, 3 paired sigma, benchmarks/relaxation.py), a global viscous damping
   -gamma m v, -gamma I w (gamma = ``gamma_relax``, default 2 / sqrt(<d>/g)) is switched on
   to kill the slowly decaying collective "breathing" mode; a layer still flowing never
   gets below ke_switch and so is never quenched. The total simulated time of a protocol's
@@ -79,7 +80,7 @@ class PrepareConfig:
     ke_tol: float = C.STATIC_KE_TOL
     hold_time: float = C.STATIC_HOLD_TIME
     gamma_relax: float = GAMMA_RELAX
-    ke_switch: float = 1e-3
+    ke_switch: float = 1e-4
     max_time: float = 400.0
     rl_pitch: float = 1.25
     rl_y0: float = 1.5
