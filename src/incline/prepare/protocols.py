@@ -19,9 +19,11 @@ outcome ``flowing``. Common to all:
 RL, rain-like: all N grains start at rest on a regular lattice of pitch ``rl_pitch``
 (> the largest diameter: no contacts) above the substrate; gravity acts from t = 0.
 
-AV, avalanched: an RL-like start at the steep angle ``av_flow_alpha`` (default 22 deg:
-above alpha_c, and low enough for a steady flow: at 24 deg and above, layers of 12-23 <d>
-keep accelerating with this contact model, measured); the flow runs until it is steady -
+AV, avalanched: an RL-like start at the steep angle ``av_flow_alpha`` (default 20 deg:
+above alpha_c (17.5 deg for RL at N = 300, lower for thicker layers), and low enough for a
+steady flow: at 24 deg layers of 12-23 <d> keep accelerating with this contact model, and at
+22 deg a 3600-grain layer's surface grains reach impact speeds that overlap half a radius;
+measured); the flow runs until it is steady -
 the mean kinetic energy over the last ``av_steady_window`` (20) time units differs by less
 than ``av_steady_tol`` (5 %) from the window before - and the grains' mean displacement
 along x has reached ``av_flow_lengths`` system lengths (default 3); then
@@ -84,7 +86,7 @@ class PrepareConfig:
     max_time: float = 400.0
     rl_pitch: float = 1.25
     rl_y0: float = 1.5
-    av_flow_alpha: float = 22.0
+    av_flow_alpha: float = 20.0
     av_steady_window: float = 20.0
     av_steady_tol: float = 0.05
     av_flow_lengths: float = 3.0
