@@ -100,7 +100,9 @@ def cluster():
         if out.returncode == 3:
             _unavailable(out.stderr.strip().splitlines()[-1])
         if out.returncode != 0:
-            pytest.fail(f"tests/slurm/setup.sh failed ({out.returncode}):\n{out.stderr[-4000:]}")
+            said = "\n".join(l for l in out.stderr.splitlines() if l.startswith("slurm setup:"))
+            pytest.fail(f"tests/slurm/setup.sh failed ({out.returncode}):\n{said}\n"
+                        f"...\n{out.stderr[-3000:]}")
         print(f"SLURM cluster up in {time.monotonic() - t0:.1f} s")
         yield
     finally:

@@ -15,9 +15,9 @@
 # (/run/munge/munge.socket.2): sacctmgr ignores AuthInfo=socket= on its way to slurmdbd.  A
 # munged already answering there is used as it is.
 #
-# Exit status: 0 the cluster is up (node idle); 3 it cannot be run here (not root, no apt-get,
-# packages not installable, a foreign /etc/slurm config), reason on stderr; other: a daemon
-# failed to start (see $INCLINE_SLURM_DIR/log).
+# Exit status: 0 the cluster is up (its node idle, or busy with jobs); 3 it cannot be run here
+# (not root, no apt-get, packages not installable, a foreign /etc/slurm config), reason on
+# stderr; other: a daemon failed to start (see $INCLINE_SLURM_DIR/log).
 set -euo pipefail
 
 STATE=${INCLINE_SLURM_DIR:-/var/lib/incline-slurm}
@@ -150,8 +150,8 @@ wait_for() {  # wait_for WHAT SECONDS COMMAND...
         "$@" >/dev/null 2>&1 && return 0
         sleep 0.25
     done
-    say "timed out waiting for $what; logs in $STATE/log"
     tail -n 20 "$STATE"/log/* >&2 || true
+    say "timed out waiting for $what; logs in $STATE/log"
     exit 1
 }
 
@@ -199,13 +199,20 @@ sacctmgr -i modify user root set defaultaccount=$ACCOUNT >/dev/null 2>&1 || true
 start slurmctld slurmctld /usr/sbin/slurmctld -D
 wait_for slurmctld 60 timeout 10 scontrol ping
 start slurmd slurmd /usr/sbin/slurmd -D -N "$HOST"
-node_idle() { sinfo -h -n "$HOST" -o %T | grep -qx idle; }
-for _ in $(seq 120); do
-    node_idle && break
-    state=$(sinfo -h -n "$HOST" -o %T 2>/dev/null || true)
+# up: idle, or already running jobs (another session may have submitted some); a trailing *
+# (not responding), down, drained or unknown is not up
+node_up() { sinfo -h -n "$HOST" -o %T 2>/dev/null | grep -qxE 'idle|mixed|allocated|completing'; }
+end=$(( SECONDS + 60 ))
+while [ $SECONDS -lt $end ]; do
+    node_up && break
+    state=$(timeout 10 sinfo -h -n "$HOST" -o %T 2>/dev/null || true)
     case $state in down*|drain*) scontrol update nodename="$HOST" state=resume >/dev/null 2>&1 || true ;; esac
     sleep 0.5
 done
-node_idle || { say "node $HOST not idle: $(sinfo -h -N -o '%N %T %E')"; tail -n 20 "$STATE"/log/slurm*.log >&2; exit 1; }
-say "node $HOST idle: partition $PARTITION, account $ACCOUNT, $ncpu CPUs, ${real_mb} MB"
+if ! node_up; then
+    tail -n 20 "$STATE"/log/slurm*.log >&2
+    say "node $HOST not up after 60 s: $(sinfo -h -N -o '%N %T %E' 2>&1)"
+    exit 1
+fi
+say "node $HOST $(sinfo -h -n "$HOST" -o %T): partition $PARTITION, account $ACCOUNT, $ncpu CPUs, ${real_mb} MB"
 echo "$STATE"
