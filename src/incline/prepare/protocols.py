@@ -411,18 +411,23 @@ def prepare_gg(cfg: PrepareConfig, rng, ckpt=None):
             movable = sim.fixed == 0
             lg = int(np.searchsorted(idx, g))
             x_start, y_start = sim.x[lg], sim.y[lg]
+            ux0, y0 = sim.unwrapped_x()[movable], sim.y[movable]
             stats["drop_regions"] += 1
-            # relax in chunks; leave the region when the new grain has moved too far in it
+            # relax in chunks; leave the region when the new grain has moved too far in it,
+            # or when any moving grain could reach grains left out of the region (they would
+            # overlap without a contact force): then the region is drawn again around it
             while True:
-                status, _ = sim.run(1000, gamma=cfg.gg_gamma, criterion=drop_crit)
+                status, _ = sim.run(500, gamma=cfg.gg_gamma, criterion=drop_crit)
                 ddx = sim.x[lg] - x_start
                 ddx -= L * np.rint(ddx / L)
                 moved = math.hypot(ddx, sim.y[lg] - y_start)
                 if status == "static":
                     settled = True
                     break
-                if cfg.gg_scheme == "local" and moved > 0.5 * cfg.gg_active_radius:
-                    break
+                if cfg.gg_scheme == "local":
+                    spread = np.max(np.hypot(sim.unwrapped_x()[movable] - ux0, sim.y[movable] - y0))
+                    if moved > 0.5 * cfg.gg_active_radius or spread > 0.4 * cfg.gg_shell:
+                        break
                 if t_drop + sim.time > cfg.gg_max_drop_time:
                     break
             t_drop += sim.time
