@@ -52,6 +52,7 @@ import time as _time
 import numpy as np
 
 from .. import config as C
+from ..dem import _kernels as K
 from ..dem import grains as G
 from ..dem.engine import GAMMA_RELAX, Simulation, StaticCriterion
 from ..dem.params import ContactModel
@@ -330,8 +331,7 @@ class _GrainStore:
         if si:
             si = np.array(si); sj = np.array(sj); sx = np.array(sx)
             o = np.lexsort((sj, si))
-            from ..dem._kernels import carry_history
-            sim.xi = carry_history(si[o], sj[o], sx[o], sim.pi, sim.pj)
+            sim.xi = K.carry_history(si[o], sj[o], sx[o], sim.pi, sim.pj)
             sim._compute_forces(update_history=False)
         return sim
 

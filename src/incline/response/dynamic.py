@@ -57,11 +57,9 @@ def respond_dynamic(layer_ds, load_grains, thetas, F0, max_time=200.0, gamma=GAM
     crit = response_criterion(layer_ds, force_tol)
     base_sim, base_ok = relaxed_baseline(layer_ds, crit, max_time, gamma)
     mu = a["mu"]
-    fn0, ft0 = layer_ds["fn"].values, layer_ds["ft"].values
     before = _pairs(layer_ds["contact_i"].values, layer_ds["contact_j"].values)
-    at_limit0 = {p for p, fn, ft in zip(sorted(before), *_sorted_forces(layer_ds))
-                 if abs(ft) >= (1 - SLIDE_TOL) * mu * fn and fn > 0}
-    del fn0, ft0
+    at_limit0 = _at_limit(layer_ds["contact_i"].values, layer_ds["contact_j"].values,
+                          layer_ds["fn"].values, layer_ds["ft"].values, mu)
     results = []
     for g in load_grains:
         row = []
@@ -77,8 +75,7 @@ def respond_dynamic(layer_ds, load_grains, thetas, F0, max_time=200.0, gamma=GAM
             outcome = sim.run_to_static(max_time, gamma=gamma, criterion=crit, label="respond")
             c = sim.contacts()
             after = _pairs(c["i"], c["j"])
-            lim = np.abs(c["ft"]) >= (1 - SLIDE_TOL) * mu * c["fn"]
-            slid = {p for p, l in zip(zip(c["i"].tolist(), c["j"].tolist()), lim) if l} - at_limit0
+            slid = _at_limit(c["i"], c["j"], c["fn"], c["ft"], mu) - at_limit0
             row.append({
                 "x": sim.x.copy(), "y": sim.y.copy(),
                 "contact_i": c["i"], "contact_j": c["j"], "nx": c["nx"], "ny": c["ny"],
@@ -97,8 +94,7 @@ def _copy(sim):
     return simulation_from_state(state_dataset(sim))
 
 
-def _sorted_forces(ds):
-    i, j = ds["contact_i"].values, ds["contact_j"].values
-    lo, hi = np.minimum(i, j), np.maximum(i, j)
-    order = np.lexsort((hi, lo))
-    return ds["fn"].values[order], ds["ft"].values[order]
+def _at_limit(i, j, fn, ft, mu):
+    """Pairs (low, high index) whose contact is loaded at the Coulomb limit (to SLIDE_TOL)."""
+    on = (fn > 0) & (np.abs(ft) >= (1 - SLIDE_TOL) * mu * fn)
+    return _pairs(np.asarray(i)[on], np.asarray(j)[on])
