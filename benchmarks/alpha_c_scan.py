@@ -3,8 +3,10 @@
 Usage: python benchmarks/alpha_c_scan.py N PREPS ALPHAS SEEDS [MAX_TIME] [PROCS]
   e.g. python benchmarks/alpha_c_scan.py 300 RL,AV,GG 14,16,18,20,22,24 0,1,2,3 400 2
 Prints the static fraction table, alpha_c and the transition width per preparation
-(incline.prepare.alpha_c), and the longest time any static layer needed to stop compared
-with max_time (is the time limit long enough?).
+(incline.prepare.alpha_c), the longest time any static layer needed to stop compared
+with max_time, and the smallest kinetic energy per grain of a layer ending `flowing`
+(is the time limit long enough? a flowing layer far above the quench switch ke_switch = 1e-4
+is flowing, not about to stop).
 """
 import sys
 import time
@@ -23,7 +25,11 @@ def one(args):
     ds = prepare_layer(PrepareConfig(prep=prep, alpha=alpha, n_grains=n, seed=seed, max_time=max_time))
     a = ds.attrs
     settle = a.get("info_t_settle", a["sim_time"])
-    return prep, alpha, seed, a["outcome"], settle, time.perf_counter() - t
+    mob = ds.fixed.values == 0
+    m, r = ds.mass.values[mob], ds.radius.values[mob]
+    ke = 0.5 * (m * (ds.vx.values[mob] ** 2 + ds.vy.values[mob] ** 2)
+                + 0.5 * m * r * r * ds.w.values[mob] ** 2).sum() / mob.sum()
+    return prep, alpha, seed, a["outcome"], settle, time.perf_counter() - t, ke
 
 
 if __name__ == "__main__":
@@ -38,13 +44,16 @@ if __name__ == "__main__":
     with Pool(procs) as pool:
         rows = pool.map(one, jobs, chunksize=1)
     print(f"N={n} max_time={max_time} runs={len(rows)} wall={time.perf_counter() - t0:.0f}s")
-    ds = static_fraction([(p, a, s, o) for p, a, s, o, _, _ in rows])
+    ds = static_fraction([r[:4] for r in rows])
     for prep in ds.prep.values:
         fr = " ".join(f"{a:g}:{float(f):.2f}" for a, f in zip(ds.alpha.values, ds.static_fraction.sel(prep=prep).values))
         st = [r for r in rows if r[0] == prep and r[3] == "static"]
         longest = max((r[4] for r in st), default=float("nan"))
+        fl = [r for r in rows if r[0] == prep and r[3] == "flowing"]
+        ke_fl = min((r[6] for r in fl), default=float("nan"))
         print(f"{prep}: static fraction {fr}")
         print(f"{prep}: alpha_c = {float(ds.alpha_c.sel(prep=prep)):.2f} deg, width = "
               f"{float(ds.transition_width.sel(prep=prep)):.2f} deg; longest settling of a static "
-              f"layer {longest:.1f} of max_time {max_time:g}; mean wall per run "
+              f"layer {longest:.1f} of max_time {max_time:g}; smallest final KE/grain of a "
+              f"flowing layer {ke_fl:.3g}; mean wall per run "
               f"{sum(r[5] for r in rows if r[0] == prep) / max(1, sum(r[0] == prep for r in rows)):.1f}s")

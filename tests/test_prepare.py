@@ -24,6 +24,11 @@ def _check_static(ds):
     assert np.all(np.abs(ds.ft.values) <= ds.attrs["mu"] * ds.fn.values * (1 + 1e-9))
     assert 0.7 < ds.attrs["phi_bulk"] < 0.9 or not np.isfinite(ds.attrs["phi_bulk"])
     assert ds.attrs["h"] > 4
+    # static means static without any damping: 5 time units of the layer's own dynamics
+    # (contact damping only) move no grain by more than 1e-3 <d>
+    x0, y0 = sim.unwrapped_x(), sim.y.copy()
+    sim.run(int(round(5.0 / sim.dt)), gamma=0.0)
+    assert np.max(np.hypot(sim.unwrapped_x() - x0, sim.y - y0)[mob]) < 1e-3
 
 
 @pytest.mark.parametrize("prep", ["RL", "AV", "GG"])
@@ -56,6 +61,25 @@ def test_av_layer_has_flowed_several_lengths_in_a_steady_flow():
     assert abs(ds.attrs["info_flow_ke_drift"]) < 0.05
 
 
+def test_av_damping_is_released_before_the_layer_is_called_static():
+    cfg = PrepareConfig(prep="AV", alpha=10.0, n_grains=N, seed=2)
+    ds = prepare_layer(cfg)
+    a = ds.attrs
+    assert a["outcome"] == "static"
+    # the damped quench took the flow's kinetic energy down by more than two orders of
+    # magnitude; the quench switch fired only after the release window of own dynamics
+    assert a["info_flow_ke_per_grain"] > 0.1 and a["info_ke_quenched"] < 1e-2 * a["info_flow_ke_per_grain"]
+    assert a["info_t_switch"] >= cfg.av_quench_time + cfg.av_release_time - 1e-9
+    assert a["info_t_settle"] >= a["info_t_switch"]
+
+
+def test_av_at_a_supercritical_angle_ends_flowing():
+    ds = prepare_layer(PrepareConfig(prep="AV", alpha=32.0, n_grains=N, seed=1, max_time=60.0))
+    assert ds.attrs["outcome"] == "flowing"
+    assert ds.attrs["info_t_settle"] == pytest.approx(60.0, abs=0.1)
+    assert ds.attrs["info_ke_released"] > 1e-2
+
+
 def test_ke_drift_measures_steadiness():
     from incline.prepare.protocols import _ke_drift
     t = np.arange(0.0, 100.0, 1.0)
@@ -80,6 +104,7 @@ def test_gg_grains_dropped_in_order_at_random_positions():
 @pytest.mark.parametrize("kw,field", [
     (dict(alpha=45.0), "alpha"), (dict(alpha=-1.0), "alpha"), (dict(prep="XX"), "prep"),
     (dict(n_grains=10), "n_grains"), (dict(mu=-0.1), "mu"),
+    (dict(prep="AV", max_time=25.0), "max_time"), (dict(av_release_time=0.0), "av_release_time"),
 ])
 def test_bad_input_is_refused_before_simulating(kw, field):
     cfg = PrepareConfig(**{**dict(prep="RL", alpha=0.0, n_grains=N, seed=0), **kw})

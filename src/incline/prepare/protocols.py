@@ -28,8 +28,16 @@ the mean kinetic energy over the last ``av_steady_window`` (20) time units diffe
 than ``av_steady_tol`` (5 %) from the window before - and the grains' mean displacement
 along x has reached ``av_flow_lengths`` system lengths (default 3); then
 alpha is set abruptly to the target angle and the kinetic energy of the whole system is
-reduced by the global viscous damping (gamma_relax) applied from the tilt on, until static
-or max_time.
+reduced by the global viscous damping -gamma m v, -gamma I w (gamma = gamma_relax) applied
+to every grain for ``av_quench_time`` (default 10 time units = 20 / gamma). The damping is then released and the layer evolves under
+its own dynamics, exactly like an RL layer after its rain: it is static only if it holds
+without the damping. The usual quench switch (kinetic energy per grain below ke_switch)
+is armed only after ``av_release_time`` (default 20) of own dynamics, so that a layer that
+the damping merely slowed down has time to show that it accelerates again; otherwise it
+flows until max_time (counted from the tilt). Without the release, a damped layer above its
+stopping angle creeps (terminal velocity g (sin alpha - mu_eff cos alpha) / gamma) and jams
+after a time that depends on how long one waits (measured at N = 300: up to 1156 time units at
+20-24 deg), so its outcome was set by max_time, not by the layer.
 
 GG, grain by grain: grains are added one after the other, at rest, at a uniformly random
 x, placed just above (gap ``gg_gap``) the highest grain or substrate disc under them.
@@ -93,6 +101,8 @@ class PrepareConfig:
     av_flow_lengths: float = 3.0
     av_min_flow_time: float = 20.0
     av_max_flow_time: float = 2000.0
+    av_quench_time: float = 10.0
+    av_release_time: float = 20.0
     gg_gap: float = 0.01
     gg_active_radius: float = 4.0
     gg_shell: float = 2.5
@@ -123,10 +133,15 @@ class PrepareConfig:
             bad("gg_scheme", self.gg_scheme, "'local' or 'full'")
         for f in ("max_time", "gamma_relax", "ke_switch", "rl_pitch", "av_flow_lengths",
                   "gg_gap", "gg_active_radius", "gg_shell", "gg_force_tol", "gg_hold_time",
-                  "gg_gamma", "av_steady_window", "av_steady_tol"):
+                  "gg_gamma", "av_steady_window", "av_steady_tol", "av_quench_time",
+                  "av_release_time"):
             v = getattr(self, f)
             if not (v > 0 and math.isfinite(v)):
                 bad(f, v, "> 0")
+        if self.prep == "AV" and self.av_quench_time + self.av_release_time >= self.max_time:
+            bad("max_time", self.max_time,
+                f"> av_quench_time + av_release_time = {self.av_quench_time + self.av_release_time:g}"
+                " (AV: the damped quench and the release must fit in it)")
         if self.rl_pitch <= self.d_max:
             bad("rl_pitch", self.rl_pitch, f"> d_max = {self.d_max} (grains must not touch)")
         G.check_distribution(self.size_dist, self.d_min, self.d_max)
@@ -171,9 +186,11 @@ def _lattice(n, L, pitch, y0):
     return (k % ncol + 0.5) * (L / ncol), y0 + (k // ncol) * pitch
 
 
-def _natural(sim: Simulation, cfg: PrepareConfig, t_budget: float, label: str) -> dict:
-    """The protocol's own dynamics (contact damping only) until KE/grain < ke_switch or
-    t_budget. Chunks end on global step multiples, so a resumed run matches."""
+def _natural(sim: Simulation, cfg: PrepareConfig, t_budget: float, label: str,
+             t_armed: float = 0.0) -> dict:
+    """The protocol's own dynamics (contact damping only) until KE/grain < ke_switch (checked
+    only once sim.time >= t_armed) or t_budget. Chunks end on global step multiples, so a
+    resumed run matches."""
     chunk = 2000
     last = _time.monotonic()
     nmob = max(1, int(np.sum(sim.fixed == 0)))
@@ -185,7 +202,7 @@ def _natural(sim: Simulation, cfg: PrepareConfig, t_budget: float, label: str) -
         if _time.monotonic() - last > 5.0:
             log.info("%s: step %d  t %.1f  KE/grain %.3g", label, sim.step, sim.time, ke)
             last = _time.monotonic()
-        if ke < cfg.ke_switch and sim.step % chunk == 0:
+        if ke < cfg.ke_switch and sim.step % chunk == 0 and sim.time >= t_armed:
             break
     return {"t_switch": sim.time}
 
@@ -276,10 +293,20 @@ def _ke_drift(t, ke, window):
 
 
 def _av_stop(sim, cfg, info, x0):
-    """Tilt abruptly to alpha, then reduce the kinetic energy (global damping) until static."""
+    """Tilt abruptly to alpha; damp the whole system for av_quench_time; release it and let
+    its own dynamics decide (module docstring): static, or flowing at max_time after the tilt."""
+    t_tilt = sim.time
+    t_end = t_tilt + cfg.max_time
     sim.set_alpha(cfg.alpha)
-    outcome = _quench(sim, cfg, sim.time + cfg.max_time, "AV")
-    info["t_settle"] = sim.time - info["flow_time"]
+    nmob = max(1, int(np.sum(sim.fixed == 0)))
+    sim.run(int(round(cfg.av_quench_time / sim.dt)), gamma=cfg.gamma_relax)
+    info["ke_quenched"] = sim.kinetic_energy() / nmob
+    t_armed = sim.time + cfg.av_release_time
+    _natural(sim, cfg, t_end, "AV", t_armed=t_armed)
+    info["ke_released"] = sim.kinetic_energy() / nmob
+    info["t_switch"] = sim.time - t_tilt
+    outcome = _quench(sim, cfg, t_end, "AV")
+    info["t_settle"] = sim.time - t_tilt
     info["mean_travel_L"] = _mobile_disp(sim, x0) / sim.L
     return sim, outcome, info
 
