@@ -29,7 +29,7 @@ from ..config import COARSE_GRAINING_W, F0 as DEFAULT_F0, QUASI_SLIDING_EPS
 from ..layer import surface_and_base, validate_layer
 from .coarse import Contacts, force_vectors, stress_grid, tn_components
 from .linear import REGULARISATION, LinearResponse
-from .loads import DEFAULT_N_LOADS, SURFACE_TOL, choose_load_grains
+from .loads import DEFAULT_N_LOADS, LOAD_DEPTH_MAX, LOAD_DEPTH_MIN, choose_load_grains
 from .profiles import (STRIP_B, T_OVER_H, bottom_strip, per_load_dataset, period_integrals,
                        profile_points, strip_profiles)
 
@@ -127,16 +127,18 @@ def _dynamic_profiles(res, ds, contacts, base, t_load, t_over_h, h, strip, w, b,
 
 def respond(layer_ds, thetas=(0.0, -60.0, 60.0), n_loads=DEFAULT_N_LOADS, *, method="linear",
             seed=None, w=COARSE_GRAINING_W, F0=DEFAULT_F0, t_over_h=T_OVER_H, strip_b=STRIP_B,
-            eps=QUASI_SLIDING_EPS, reg=REGULARISATION, surface_tol=SURFACE_TOL,
-            load_grains=None, store_forces=False, slip_iterations=0, dynamic_baseline="relaxed",
+            eps=QUASI_SLIDING_EPS, reg=REGULARISATION, load_depth_min=LOAD_DEPTH_MIN,
+            load_depth_max=LOAD_DEPTH_MAX, surface_tol=None, load_grains=None, store_forces=False, slip_iterations=0, dynamic_baseline="relaxed",
             **dynamic_kwargs):
     """Per-load bottom profiles of one layer (see :mod:`.profiles` for depth and kernel).
 
     Parameters: ``thetas`` overload angles (degrees); ``n_loads`` load points
     (:mod:`.loads`), drawn from ``seed`` (default: the layer's seed) unless ``load_grains``
-    gives them; ``method`` ``"linear"`` (:mod:`.linear`) or ``"dynamic"`` (DEM relaxation);
+    gives them, with their top ``load_depth_min`` to ``load_depth_max`` <d> below the local
+    surface (or, with ``surface_tol``, the former top-layer rule); ``method`` ``"linear"`` (:mod:`.linear`) or ``"dynamic"`` (DEM relaxation);
     ``w`` coarse-graining length (<d>, Goldhirsch-Goldenberg convention, std = w/sqrt(2));
-    ``F0`` overload (<m> g); ``t_over_h`` profile grid; ``strip_b`` strip thickness (<d>);
+    ``F0`` overload (<m> g; a negative F0 reverses the force, the profiles and sums are
+    still divided by F0, so a linear, reversible response gives the same numbers); ``t_over_h`` profile grid; ``strip_b`` strip thickness (<d>);
     ``eps`` quasi-sliding threshold; ``reg`` regularisation of the linear solve;
     ``store_forces`` keeps the per-contact force changes ``dfn``, ``dft`` (static frame);
     ``slip_iterations > 0`` (linear method) applies the Coulomb active-set correction of
@@ -149,8 +151,8 @@ def respond(layer_ds, thetas=(0.0, -60.0, 60.0), n_loads=DEFAULT_N_LOADS, *, met
     """
     if method not in METHODS:
         raise ValueError(f"method must be one of {METHODS}, got {method!r}")
-    if not F0 > 0:
-        raise ValueError(f"F0 must be positive, got {F0}")
+    if not (np.isfinite(F0) and F0 != 0):
+        raise ValueError(f"F0 must be a nonzero number, got {F0}")
     validate_layer(layer_ds)
     ds = _with_frame(layer_ds)
     thetas = np.atleast_1d(np.asarray(thetas, float))
@@ -181,9 +183,16 @@ def respond(layer_ds, thetas=(0.0, -60.0, 60.0), n_loads=DEFAULT_N_LOADS, *, met
         out.attrs["n_loads"] = 0
         return out
     if load_grains is None:
-        loads = choose_load_grains(ds, n_loads, seed, surface_tol=surface_tol)
+        loads = choose_load_grains(ds, n_loads, seed, depth_min=load_depth_min,
+                                   depth_max=load_depth_max, surface_tol=surface_tol)
+        if surface_tol is None:
+            base_attrs.update(load_rule="depth band", load_depth_min=float(load_depth_min),
+                              load_depth_max=float(load_depth_max))
+        else:
+            base_attrs.update(load_rule="top layer", load_surface_tol=float(surface_tol))
     else:
         loads = np.atleast_1d(np.asarray(load_grains, np.int64))
+        base_attrs["load_rule"] = "given"
     if loads.size == 0:
         raise ValueError("no eligible load grain in the layer (no grain of the top layer "
                          "with a contact path to the substrate)")

@@ -2,7 +2,7 @@
 from __future__ import annotations
 
 from ..config import COARSE_GRAINING_W, F0
-from .loads import DEFAULT_N_LOADS
+from .loads import DEFAULT_N_LOADS, LOAD_DEPTH_MAX, LOAD_DEPTH_MIN
 from .profiles import STRIP_B
 
 
@@ -12,7 +12,9 @@ def _respond(args):
     layer = read_netcdf(args.layer)
     out = respond(layer, args.theta, args.loads, method=args.method, seed=args.seed, w=args.w,
                   F0=args.F0, strip_b=args.strip, store_forces=args.store_forces,
-                  slip_iterations=args.slip_iterations, dynamic_baseline=args.baseline)
+                  slip_iterations=args.slip_iterations, dynamic_baseline=args.baseline,
+                  load_depth_min=args.load_depth[0], load_depth_max=args.load_depth[1],
+                  surface_tol=args.surface_tol)
     wild = {k: layer.attrs[k] for k in ("prep", "alpha", "seed") if k in layer.attrs}
     write_netcdf(out, args.out, config=vars_config(args), **wild)
     return 0
@@ -40,6 +42,13 @@ def register(sub):
                    help="overload angles from +n, degrees (default: 0 -60 60)")
     p.add_argument("--loads", type=int, default=DEFAULT_N_LOADS,
                    help=f"number of load points (default {DEFAULT_N_LOADS})")
+    p.add_argument("--load-depth", type=float, nargs=2, default=[LOAD_DEPTH_MIN, LOAD_DEPTH_MAX],
+                   metavar=("MIN", "MAX"),
+                   help="band of the load grains' top below the local surface, <d> "
+                        f"(default {LOAD_DEPTH_MIN:g} {LOAD_DEPTH_MAX:g})")
+    p.add_argument("--surface-tol", type=float, default=None,
+                   help="load grains in the top layer instead: top within this of the highest "
+                        "top of their bin, <d> (the former rule; e.g. 0.5)")
     p.add_argument("--method", choices=["linear", "dynamic"], default="linear")
     p.add_argument("--seed", type=int, default=None, help="seed of the load choice (default: the layer's)")
     p.add_argument("--w", type=float, default=COARSE_GRAINING_W,
@@ -54,7 +63,7 @@ def register(sub):
                         "re-solves per load and angle (default 0: the plain linear response)")
     p.add_argument("--baseline", choices=["static", "relaxed"], default="relaxed",
                    help="dynamic method: subtract the static layer, or the layer relaxed once "
-                        "more without load (default static)")
+                        "more without load (default relaxed)")
     p.add_argument("--out", required=True, help="output netCDF")
     p.set_defaults(func=_respond)
 

@@ -12,10 +12,13 @@ is relaxed to the DEM's static criterion under the global relaxation damping
 (``incline.dem.engine.GAMMA_RELAX``; it changes the path, not the equilibrium reached,
 in this linear, reversible regime). The response is the state after minus before.
 
-Diagnostics per (load, theta): ``n_opened`` (contacts of the static layer no longer in
-contact), ``n_closed`` (new contacts), ``n_slid`` (contacts at the Coulomb limit after,
-to 1e-9, that were below it before), ``steps`` (DEM steps of the relaxation),
-``static`` (1 if the criterion was met within ``max_time``).
+Diagnostics per (load, theta), against the relaxed baseline: ``n_opened`` (its contacts
+no longer in contact after), ``n_closed`` (new contacts after), ``n_slid`` (contacts below
+the Coulomb limit in the baseline that were at it, to ``SLIDE_TOL``, at some instant of the
+relaxation: sampled every ``SLIP_SAMPLE`` steps and at the end; a contact that slides and
+then unloads a little is counted, which a look at the final state alone would miss),
+``steps`` (DEM steps of the relaxation), ``static`` (1 if the criterion was met within
+``max_time``).
 """
 from __future__ import annotations
 
@@ -27,6 +30,7 @@ from ..dem.engine import GAMMA_RELAX, StaticCriterion
 from ..dem.state import simulation_from_layer
 
 SLIDE_TOL = 1e-9
+SLIP_SAMPLE = 250     # DEM steps between two looks for contacts at the Coulomb limit
 RESPONSE_TOL = 1e-3   # <m> g: the largest summed residual force tolerated in a response
 
 
@@ -57,9 +61,9 @@ def respond_dynamic(layer_ds, load_grains, thetas, F0, max_time=200.0, gamma=GAM
     crit = response_criterion(layer_ds, force_tol)
     base_sim, base_ok = relaxed_baseline(layer_ds, crit, max_time, gamma)
     mu = a["mu"]
-    before = _pairs(layer_ds["contact_i"].values, layer_ds["contact_j"].values)
-    at_limit0 = _at_limit(layer_ds["contact_i"].values, layer_ds["contact_j"].values,
-                          layer_ds["fn"].values, layer_ds["ft"].values, mu)
+    c0 = base_sim.contacts()
+    before = _pairs(c0["i"], c0["j"])
+    at_limit0 = _at_limit(c0["i"], c0["j"], c0["fn"], c0["ft"], mu)
     results = []
     for g in load_grains:
         row = []
@@ -72,10 +76,18 @@ def respond_dynamic(layer_ds, load_grains, thetas, F0, max_time=200.0, gamma=GAM
             fy[int(g)] = -F0 * math.cos(t)
             sim.set_external_force(fx, fy)
             step0 = sim.step
-            outcome = sim.run_to_static(max_time, gamma=gamma, criterion=crit, label="respond")
+            slid = set()
+
+            def look(s, slid=slid):
+                cc = s.contacts()
+                slid |= _at_limit(cc["i"], cc["j"], cc["fn"], cc["ft"], mu)
+
+            outcome = sim.run_to_static(max_time, gamma=gamma, criterion=crit, label="respond",
+                                        chunk=SLIP_SAMPLE, on_chunk=look)
+            look(sim)
             c = sim.contacts()
             after = _pairs(c["i"], c["j"])
-            slid = _at_limit(c["i"], c["j"], c["fn"], c["ft"], mu) - at_limit0
+            slid -= at_limit0
             row.append({
                 "x": sim.x.copy(), "y": sim.y.copy(),
                 "contact_i": c["i"], "contact_j": c["j"], "nx": c["nx"], "ny": c["ny"],
