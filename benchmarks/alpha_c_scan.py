@@ -44,6 +44,9 @@ if __name__ == "__main__":
     with Pool(procs) as pool:
         rows = pool.map(one, jobs, chunksize=1)
     print(f"N={n} max_time={max_time} runs={len(rows)} wall={time.perf_counter() - t0:.0f}s")
+    for r in sorted(rows):
+        print(f"  {r[0]} alpha={r[1]:g} seed={r[2]}: {r[3]:8s} t_settle={r[4]:7.1f} "
+              f"KE/grain={r[6]:.3g} wall={r[5]:.1f}s")
     ds = static_fraction([r[:4] for r in rows])
     for prep in ds.prep.values:
         fr = " ".join(f"{a:g}:{float(f):.2f}" for a, f in zip(ds.alpha.values, ds.static_fraction.sel(prep=prep).values))

@@ -69,7 +69,7 @@ def test_av_damping_is_released_before_the_layer_is_called_static():
     # the damped quench took the flow's kinetic energy down by more than two orders of
     # magnitude; the quench switch fired only after the release window of own dynamics
     assert a["info_flow_ke_per_grain"] > 0.1 and a["info_ke_quenched"] < 1e-2 * a["info_flow_ke_per_grain"]
-    assert a["info_t_switch"] >= cfg.av_quench_time + cfg.av_release_time - 1e-9
+    assert a["info_t_switch"] >= cfg.av_quench_time + cfg.release_time - 1e-9
     assert a["info_t_settle"] >= a["info_t_switch"]
 
 
@@ -104,7 +104,7 @@ def test_gg_grains_dropped_in_order_at_random_positions():
 @pytest.mark.parametrize("kw,field", [
     (dict(alpha=45.0), "alpha"), (dict(alpha=-1.0), "alpha"), (dict(prep="XX"), "prep"),
     (dict(n_grains=10), "n_grains"), (dict(mu=-0.1), "mu"),
-    (dict(prep="AV", max_time=25.0), "max_time"), (dict(av_release_time=0.0), "av_release_time"),
+    (dict(prep="AV", max_time=25.0), "max_time"), (dict(release_time=0.0), "release_time"),
 ])
 def test_bad_input_is_refused_before_simulating(kw, field):
     cfg = PrepareConfig(**{**dict(prep="RL", alpha=0.0, n_grains=N, seed=0), **kw})

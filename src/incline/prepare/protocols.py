@@ -13,8 +13,18 @@ outcome ``flowing``. Common to all:
   shifted the mean friction mobilisation by +0.014, 3 paired sigma, benchmarks/relaxation.py), a global viscous damping
   -gamma m v, -gamma I w (gamma = ``gamma_relax``, default 2 / sqrt(<d>/g)) is switched on
   to kill the slowly decaying collective "breathing" mode; a layer still flowing never
-  gets below ke_switch and so is never quenched. The total simulated time of a protocol's
-  settling stage is capped by ``max_time``; beyond it the outcome is ``flowing``.
+  gets below ke_switch and so is never quenched.
+* Release check: a layer that the damped quench brought to the static criterion is released
+  (damping off) for ``release_time`` (default 20 time units) of its own dynamics. It is
+  ``static`` only if its kinetic energy per grain stays below ke_switch all that time (it is
+  then quenched once more to the static criterion, which it nearly meets already); otherwise
+  its own dynamics go on (switch, quench, check again). So the outcome never rests on the
+  damping: a damped layer above its stopping angle creeps at the terminal velocity
+  g (sin alpha - mu_eff cos alpha) / gamma and can jam after a time that depends only on how
+  long one waits (measured before this check, AV at N = 300: static at 20-24 deg after up to
+  1156 time units of damped creep, so its outcome was set by max_time). The total simulated
+  time of a protocol's settling stage is capped by ``max_time``; beyond it the outcome is
+  ``flowing``.
 
 RL, rain-like: all N grains start at rest on a regular lattice of pitch ``rl_pitch``
 (> the largest diameter: no contacts) above the substrate; gravity acts from t = 0.
@@ -29,15 +39,11 @@ than ``av_steady_tol`` (5 %) from the window before - and the grains' mean displ
 along x has reached ``av_flow_lengths`` system lengths (default 3); then
 alpha is set abruptly to the target angle and the kinetic energy of the whole system is
 reduced by the global viscous damping -gamma m v, -gamma I w (gamma = gamma_relax) applied
-to every grain for ``av_quench_time`` (default 10 time units = 20 / gamma). The damping is then released and the layer evolves under
-its own dynamics, exactly like an RL layer after its rain: it is static only if it holds
-without the damping. The usual quench switch (kinetic energy per grain below ke_switch)
-is armed only after ``av_release_time`` (default 20) of own dynamics, so that a layer that
-the damping merely slowed down has time to show that it accelerates again; otherwise it
-flows until max_time (counted from the tilt). Without the release, a damped layer above its
-stopping angle creeps (terminal velocity g (sin alpha - mu_eff cos alpha) / gamma) and jams
-after a time that depends on how long one waits (measured at N = 300: up to 1156 time units at
-20-24 deg), so its outcome was set by max_time, not by the layer.
+to every grain for ``av_quench_time`` (default 10 time units = 20 / gamma). The damping is
+then released and the layer evolves under its own dynamics, as an RL layer after its rain;
+the quench switch is armed only after ``release_time`` of own dynamics, so that a layer that
+the damping merely slowed down has time to show that it accelerates again; then the common
+quench and release check; max_time counts from the tilt.
 
 GG, grain by grain: grains are added one after the other, at rest, at a uniformly random
 x, placed just above (gap ``gg_gap``) the highest grain or substrate disc under them.
@@ -46,8 +52,10 @@ within ``gg_active_radius`` of the dropped grain move, those in a further shell 
 ``gg_shell`` are held fixed for the time of the drop, the rest is left out; the region
 follows the new grain if it rolls away. The relaxation criterion between drops is the
 static criterion with ``gg_force_tol`` (1e-2) held for ``gg_hold_time`` (0.2), under
-global damping ``gg_gamma`` (5). After the last drop the whole layer relaxes to the full
-static criterion. ``gg_scheme="full"`` relaxes the whole layer after every drop instead
+global damping ``gg_gamma`` (5). After the last drop the whole layer settles like the
+others (own dynamics to the switch, quench, release check). The drops themselves are
+damped: a dropped grain cannot gather speed rolling down the slope, which an undamped
+deposit allows; the release check tests the finished layer, not the deposition. ``gg_scheme="full"`` relaxes the whole layer after every drop instead
 (the slow reference; tests compare the two).
 """
 from __future__ import annotations
@@ -102,7 +110,7 @@ class PrepareConfig:
     av_min_flow_time: float = 20.0
     av_max_flow_time: float = 2000.0
     av_quench_time: float = 10.0
-    av_release_time: float = 20.0
+    release_time: float = 20.0
     gg_gap: float = 0.01
     gg_active_radius: float = 4.0
     gg_shell: float = 2.5
@@ -134,14 +142,15 @@ class PrepareConfig:
         for f in ("max_time", "gamma_relax", "ke_switch", "rl_pitch", "av_flow_lengths",
                   "gg_gap", "gg_active_radius", "gg_shell", "gg_force_tol", "gg_hold_time",
                   "gg_gamma", "av_steady_window", "av_steady_tol", "av_quench_time",
-                  "av_release_time"):
+                  "release_time"):
             v = getattr(self, f)
             if not (v > 0 and math.isfinite(v)):
                 bad(f, v, "> 0")
-        if self.prep == "AV" and self.av_quench_time + self.av_release_time >= self.max_time:
+        need = self.release_time + (self.av_quench_time if self.prep == "AV" else 0.0)
+        if need >= self.max_time:
             bad("max_time", self.max_time,
-                f"> av_quench_time + av_release_time = {self.av_quench_time + self.av_release_time:g}"
-                " (AV: the damped quench and the release must fit in it)")
+                f"> {need:g} (the release check{' and the AV quench' if self.prep == 'AV' else ''}"
+                " must fit in it)")
         if self.rl_pitch <= self.d_max:
             bad("rl_pitch", self.rl_pitch, f"> d_max = {self.d_max} (grains must not touch)")
         G.check_distribution(self.size_dist, self.d_min, self.d_max)
@@ -215,6 +224,46 @@ def _quench(sim: Simulation, cfg: PrepareConfig, t_end: float, label: str):
     return sim.run_to_static(remaining, gamma=cfg.gamma_relax, criterion=cfg.criterion(), label=label)
 
 
+def _holds(sim: Simulation, cfg: PrepareConfig, t_end: float) -> tuple[bool, float, float]:
+    """Release check: own dynamics (no global damping) for release_time, in chunks on global
+    step multiples; True if the kinetic energy per grain stayed below ke_switch at every
+    chunk end. Returns (held, largest KE/grain seen, largest grain displacement, <d>)."""
+    nmob = max(1, int(np.sum(sim.fixed == 0)))
+    mob = sim.fixed == 0
+    x0, y0 = sim.unwrapped_x()[mob], sim.y[mob].copy()
+    t_stop = min(t_end, sim.time + cfg.release_time)
+    ke_max = 0.0
+    while sim.time < t_stop - 0.5 * sim.dt:
+        sim.run(min(500 - sim.step % 500, int(round((t_stop - sim.time) / sim.dt))))
+        ke_max = max(ke_max, sim.kinetic_energy() / nmob)
+        if ke_max >= cfg.ke_switch:
+            break
+    disp = float(np.max(np.hypot(sim.unwrapped_x()[mob] - x0, sim.y[mob] - y0))) if nmob else 0.0
+    return ke_max < cfg.ke_switch and sim.time >= t_stop - 0.5 * sim.dt, ke_max, disp
+
+
+def _settle(sim: Simulation, cfg: PrepareConfig, t_end: float, label: str, info: dict,
+            t_armed: float = 0.0, natural_first: bool = True) -> str:
+    """Common end of every protocol: own dynamics until KE/grain < ke_switch (not before
+    t_armed), damped quench to the static criterion, release check; repeated until the
+    layer holds ("static") or simulated time t_end ("flowing"). Records the number of
+    release checks and the last one's figures in info."""
+    checks = 0
+    while True:
+        if natural_first:
+            _natural(sim, cfg, t_end, label, t_armed=t_armed)
+        natural_first = True
+        if sim.time >= t_end - 0.5 * sim.dt or _quench(sim, cfg, t_end, label) == "flowing":
+            info["release_checks"] = checks
+            return "flowing"
+        held, ke_max, disp = _holds(sim, cfg, t_end)
+        checks += 1
+        info.update(release_checks=checks, release_ke_max=ke_max, release_disp=disp)
+        if held:
+            return _quench(sim, cfg, t_end, label)
+        log.info("%s: t %.1f  released layer moved again (KE/grain %.3g)", label, sim.time, ke_max)
+
+
 def _mobile_disp(sim, x0):
     return float(np.mean((sim.unwrapped_x() - x0)[sim.fixed == 0]))
 
@@ -240,7 +289,7 @@ def prepare_rl(cfg: PrepareConfig, rng, ckpt=None):
         info = _natural(sim, cfg, cfg.max_time, "RL")
         if ckpt:
             ckpt.save_sim("rl_natural", sim, info, {"x0": x0})
-    outcome = _quench(sim, cfg, cfg.max_time, "RL")
+    outcome = _settle(sim, cfg, cfg.max_time, "RL", info, natural_first=False)
     info["t_settle"] = sim.time
     info["mean_travel_L"] = _mobile_disp(sim, x0) / sim.L
     return sim, outcome, info
@@ -301,11 +350,11 @@ def _av_stop(sim, cfg, info, x0):
     nmob = max(1, int(np.sum(sim.fixed == 0)))
     sim.run(int(round(cfg.av_quench_time / sim.dt)), gamma=cfg.gamma_relax)
     info["ke_quenched"] = sim.kinetic_energy() / nmob
-    t_armed = sim.time + cfg.av_release_time
+    t_armed = sim.time + cfg.release_time
     _natural(sim, cfg, t_end, "AV", t_armed=t_armed)
     info["ke_released"] = sim.kinetic_energy() / nmob
     info["t_switch"] = sim.time - t_tilt
-    outcome = _quench(sim, cfg, t_end, "AV")
+    outcome = _settle(sim, cfg, t_end, "AV", info, natural_first=False)
     info["t_settle"] = sim.time - t_tilt
     info["mean_travel_L"] = _mobile_disp(sim, x0) / sim.L
     return sim, outcome, info
@@ -475,12 +524,11 @@ def prepare_gg(cfg: PrepareConfig, rng, ckpt=None):
             last = _time.monotonic()
     idx = np.arange(store.n)
     sim = store.simulation(idx, np.zeros(store.n, bool), model, cfg.alpha, L)
-    outcome = sim.run_to_static(cfg.max_time, gamma=cfg.gamma_relax, criterion=cfg.criterion(),
-                                label="GG final")
     ds = np.asarray(stats["drop_steps"], float)
     info = {"drop_sim_time": t_sim, "drop_steps_mean": float(ds.mean()), "drop_steps_max": float(ds.max()),
-            "drop_regions": stats["drop_regions"], "drops_unsettled": stats["drop_unsettled"],
-            "t_settle": sim.time}
+            "drop_regions": stats["drop_regions"], "drops_unsettled": stats["drop_unsettled"]}
+    outcome = _settle(sim, cfg, cfg.max_time, "GG final", info)
+    info["t_settle"] = sim.time
     sim.gg_drops = np.asarray(drops)
     return sim, outcome, info
 
