@@ -153,6 +153,23 @@ def test_cli_respond_and_profiles(tmp_path, monkeypatch, packing):
     p = io.read_netcdf(prof)
     assert p.attrs["n_loads"] == 6 and p.attrs["n_layers"] == 1 and p.attrs["n_files"] == 2
     np.testing.assert_allclose(p.theta.values, [0.0, -60.0])
+    assert p.attrs["load_rule"] == "depth band" and p.attrs["load_depth"] > 1.0
+
+
+@pytest.mark.parametrize("opts,rule", [(["--load-depth", "0", "1"], "depth band"),
+                                       (["--surface-tol", "0.5"], "top layer")])
+def test_cli_load_depth_options(tmp_path, packing, opts, rule):
+    from incline.response.loads import choose_load_grains, load_depths
+    lay = io.write_netcdf(packing, tmp_path / "layer.nc")
+    o = tmp_path / "resp.nc"
+    assert cli.main(["respond", str(lay), "--theta", "0", "--loads", "4", "--seed", "3",
+                     *opts, "--out", str(o)]) == 0
+    r = io.read_netcdf(o)
+    assert r.attrs["load_rule"] == rule
+    kw = ({"depth_min": 0.0, "depth_max": 1.0} if rule == "depth band" else {"surface_tol": 0.5})
+    assert r.load_grain.values.tolist() == choose_load_grains(packing, 4, 3, **kw).tolist()
+    if rule == "depth band":
+        assert (load_depths(packing)[r.load_grain.values] <= 1.0).all()
 
 
 def test_dynamic_missing_is_a_clear_error(monkeypatch, packing):

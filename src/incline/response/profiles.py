@@ -135,7 +135,9 @@ def reduce_profiles(dsets) -> xr.Dataset:
     ``sigma`` is the mean of ``sigma_ij h / F0`` over all loads of all static layers,
     ``sigma_std`` the sample standard deviation (ddof = 1) over the same loads,
     ``sigma_sem`` = sigma_std / sqrt(n_loads). ``h`` is the mean thickness of the layers
-    (each layer is scaled by its own h), ``depth`` the mean of their depths (units of h).
+    (each layer is scaled by its own h), ``depth`` the mean of their depths (units of h),
+    ``load_depth`` the mean depth of the load grains' centres below the surface (<d>) and
+    ``load_depth_over_h`` the mean of that over each layer's h.
     """
     dsets = list(dsets)
     if not dsets:
@@ -164,6 +166,8 @@ def reduce_profiles(dsets) -> xr.Dataset:
     loads_seen = [(kk, int(g)) for kk, d in zip(keys, dsets) if id(d) in ids for g in d["load_grain"].values]
     if len(set(loads_seen)) != len(loads_seen):
         raise ValueError("the same load grain of the same layer appears in two response files")
+    ld = np.concatenate([d["load_depth"].values for d in use])
+    ldh = np.concatenate([d["load_depth"].values / d.attrs["h"] for d in use])
     ref = use[0]
     coords = {c: ref[c] for c in ("theta", "component", "t")}
     out = xr.Dataset({
@@ -180,9 +184,11 @@ def reduce_profiles(dsets) -> xr.Dataset:
         "depth": float(deps.mean()), "depth_min": float(deps.min()), "depth_max": float(deps.max()),
         "n_loads": int(nl), "n_layers": len(used), "n_files": len(use), "n_layers_flowing": int(n_flow),
         "n_layers_without_loads": int(n_empty),
+        "load_depth": float(ld.mean()), "load_depth_over_h": float(ldh.mean()),
         "layer_seeds": sorted({int(d.attrs.get("seed", -1)) for d in use}),
     })
-    for k in ("prep", "alpha", "method", "w", "w_meaning", "kernel", "strip_b", "F0"):
+    for k in ("prep", "alpha", "method", "w", "w_meaning", "kernel", "strip_b", "F0", "load_rule",
+              "load_depth_min", "load_depth_max", "load_surface_tol"):
         if k in ref.attrs:
             out.attrs[k] = ref.attrs[k]
     for k in ("t_kernel_std_over_h", "w_F", "L"):
