@@ -6,6 +6,11 @@
 #                                      'alphas=[0,10,20]' 'thetas=[0,-60,60]'
 # A top-level parameter (n_grains, mu, alphas, ...) overrides the chosen scale's value; the
 # mappings (alpha_c, prepare_options, fit_options, resources) are merged key by key.
+#
+# Resources (mem_mb, runtime in minutes) of every rule are derived from its cost model,
+# fitted to the benchmarks (workflow/resources.yaml, docs/cluster.md), at the chosen scale;
+# a scale's `resources: {prepare: {runtime: 120}}` or --set-resources prepare:runtime=120
+# overrides them.
 
 scale: smoke
 
@@ -28,9 +33,6 @@ scales:
       n_grains: 100
       aspect: 0.25
       max_time: 60
-    resources:
-      prepare: {mem_mb: 1000, runtime: 10}
-      prepare_scan: {mem_mb: 1000, runtime: 10}
 
   # About an hour on 2 cores: enough layers and loads for visibly converged averages.
   small:
@@ -50,9 +52,6 @@ scales:
       n_grains: 300
       aspect: 0.1667
       max_time: 200
-    resources:
-      prepare: {mem_mb: 2000, runtime: 30}
-      prepare_scan: {mem_mb: 1000, runtime: 20}
 
   # The paper's scale: N = 3600, h ~ 23 <d>, alpha grids up to (and across) alpha_c,
   # 10 layers x 13 loads = 130 loads per alpha, the theta set of the fits.
@@ -76,7 +75,3 @@ scales:
       n_grains: 900
       aspect: 0.1667
       max_time: 400
-    resources:
-      prepare: {mem_mb: 4000, runtime: 60}
-      prepare_scan: {mem_mb: 2000, runtime: 60}
-      respond: {mem_mb: 4000, runtime: 30}

@@ -50,6 +50,19 @@ ACCOUNT, PARTITION = "incline", "debug"
 SNAKEMAKE_TIMEOUT = 240
 
 
+def derived_resources():
+    """The resources the workflow derives for the reduced config (workflow/resources.yaml)."""
+    import yaml
+    from incline import resources
+    P = yaml.safe_load((ROOT / "config.yaml").read_text())["scales"]["smoke"]
+    P.update({k: yaml.safe_load(v) for k, v in (item.split("=", 1) for item in REDUCED)})
+    return resources.predict(resources.load(ROOT / "workflow" / "resources.yaml"), P)
+
+
+def slurm_time(minutes):
+    return f"{minutes // 60:02d}:{minutes % 60:02d}:00"
+
+
 def layer(seed):
     return f"{RES}/layers/RL/alpha0/seed{seed}.nc"
 
@@ -194,11 +207,15 @@ def test_jobs_went_through_slurm(first_run):
         assert j["State"] == "COMPLETED" and j["ExitCode"] == "0:0", j
         assert (j["Account"], j["Partition"]) == (ACCOUNT, PARTITION), j
     # the profile runs a group's jobs one after the other on one CPU: runtimes add up
+    # and the requests are the ones the workflow derives from the cost models
+    want = derived_resources()
     group = by_comment[GROUP]
     assert group["AllocCPUS"] == "1", group
-    assert group["Timelimit"] == "00:20:00", group  # 2 x respond's 10 min
+    assert group["Timelimit"] == slurm_time(2 * want["respond"]["runtime"]), group
     prep = by_comment["rule_prepare_wildcards_RL_0_0"]
-    assert prep["Timelimit"] == "00:10:00" and prep["ReqMem"] == "1000M", prep
+    rl = want["prepare"]["RL"]
+    assert prep["Timelimit"] == slurm_time(rl["runtime"]), prep
+    assert prep["ReqMem"] == f"{rl['mem_mb']}M", prep
     assert "Finished jobid" in out.text and "3 of 3 steps (100%) done" in out.text
 
 

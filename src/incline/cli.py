@@ -18,6 +18,7 @@ SUBCOMMAND_MODULES = [
     "incline.response.cli",
     "incline.micro.cli",
     "incline.workflow_cli",
+    "incline.resources",
 ]
 
 

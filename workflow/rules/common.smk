@@ -136,10 +136,29 @@ wildcard_constraints:
     batch=r"\d+",
 
 
+# Resources (mem_mb in MB, runtime in minutes) at the chosen scale, per rule. Its cost
+# model, fitted to the rules' benchmarks (workflow/resources.yaml, written by
+# `incline resources`; docs/cluster.md), evaluated at the scale's largest job (N, max_time,
+# loads x thetas per job, files read), times the safety margins recorded in that file. An
+# entry `resources: {rule: {mem_mb, runtime}}` of the scale or of the top level wins, and
+# Snakemake's --set-resources wins over both. The SLURM executor asks for
+# --cpus-per-task = threads (no rule sets cpus_per_task), --mem = mem_mb, --time = runtime.
+from incline import resources as _resources
+
+RESOURCE_MODELS = Path(workflow.basedir) / "workflow" / "resources.yaml"
+DERIVED_RESOURCES = _resources.predict(_resources.load(RESOURCE_MODELS), P)
+
+
 def resource(rule, key):
-    """Per-rule resources from config (mem_mb in MB, runtime in minutes)."""
-    default = {"mem_mb": 1000, "runtime": 10}[key]
-    return int(P["resources"].get(rule, {}).get(key, default))
+    """The rule's ``key`` (mem_mb or runtime): the config's entry, else the derived value (for
+    prepare and prepare_scan a function of the preparation)."""
+    given = P["resources"].get(rule, {})
+    if key in given:
+        return int(given[key])
+    derived = DERIVED_RESOURCES[rule]
+    if key not in derived:  # per preparation
+        return lambda wildcards: int(derived[wildcards.prep][key])
+    return int(derived[key])
 
 
 def source_hash(*modules):

@@ -77,8 +77,8 @@ rule table1:
         "../envs/incline.yaml"
     threads: 1
     resources:
-        mem_mb=resource("figures", "mem_mb"),
-        runtime=resource("figures", "runtime"),
+        mem_mb=resource("table1", "mem_mb"),
+        runtime=resource("table1", "runtime"),
     params:
         outdir=lambda wildcards, output: os.path.dirname(output[0]),
         code=source_hash("incline.figures"),

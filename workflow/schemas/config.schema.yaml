@@ -164,8 +164,11 @@ $defs:
         default: {}
       resources:
         description: >
-          per-rule resources, rule name -> {mem_mb, runtime (minutes)}; rules not listed get
-          mem_mb 1000 and runtime 10
+          per-rule resources, rule name -> {mem_mb, runtime (minutes)}, overriding the values
+          derived from the rules' cost models (workflow/resources.yaml, fitted to their
+          benchmarks, at this scale's N, max_time, loads and angles; docs/cluster.md); a key
+          not given keeps its derived value; for prepare and prepare_scan one value for every
+          preparation
         type: object
         additionalProperties: false
         properties:
@@ -179,6 +182,7 @@ $defs:
           alpha_c: {$ref: "#/$defs/rule_resources"}
           collect: {$ref: "#/$defs/rule_resources"}
           figures: {$ref: "#/$defs/rule_resources"}
+          table1: {$ref: "#/$defs/rule_resources"}
         default: {}
 
 properties:

@@ -20,10 +20,11 @@ rerun-incomplete: true
 keep-going: true
 printshellcmds: true
 
-# Resources.  Every rule sets its own `threads`, `mem_mb` and `runtime` (minutes), per scale,
-# in config.yaml (`scales.<scale>.resources.<rule>`; rules not listed get 1000 MB and 10 min);
-# the executor turns them into --cpus-per-task (= threads), --mem and --time.  These defaults
-# only cover a rule that would set none.  The account and the partition are the cluster's:
+# Resources.  Every rule sets its own `threads`, `mem_mb` and `runtime` (minutes), derived for
+# the chosen scale from its cost model fitted to the benchmarks (workflow/resources.yaml;
+# docs/cluster.md); `scales.<scale>.resources.<rule>` in config.yaml or --set-resources
+# override them.  The executor turns them into --cpus-per-task (= threads), --mem and --time.
+# These defaults only cover a rule that would set none.  The account and the partition are the cluster's:
 # give them on the command line as above (that replaces this whole mapping, which loses nothing
 # since the rules carry their own), or in a site profile of yours (--profile) *without* this
 # mapping here; with no partition the cluster's default partition is used.
@@ -34,8 +35,8 @@ default-resources:
 # The many short jobs of a layer, its response (one job per layer and load batch: 330 at the
 # paper's scale with the default load_batch: null, 4290 with load_batch: 1) and its micro
 # analysis (330), seconds each, go to SLURM in groups of 20: a group is one SLURM job that runs
-# its 20 jobs one after the other on one CPU (runtime summed, memory the largest; see `cores`
-# below), so that a paper-scale run submits hundreds of jobs, not thousands.  The layers
+# its 20 jobs one after the other on one CPU (runtime summed: 20 x 2 min, memory the largest;
+# see `cores` below), so that a paper-scale run submits hundreds of jobs, not thousands.  The layers
 # (`prepare`, `prepare_scan`: minutes to an hour each) are submitted one job each.
 groups:
   respond: per_layer
