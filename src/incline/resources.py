@@ -387,6 +387,7 @@ def predict(fitted, P):
     """{rule: {"runtime": minutes, "mem_mb": MB}} at a resolved scale ``P``; for prepare and
     prepare_scan {rule: {prep: {...}}}.  ``fitted`` is the content of the YAML file."""
     models, safety = fitted["models"], {**SAFETY, **fitted.get("safety", {})}
+    dynamic = fitted.get("dynamic_response_s_per_grain_load", DYNAMIC_S_PER_GRAIN_LOAD)
     out = {}
     for rule, job in worst_jobs(P).items():
         model = models[MODEL_OF_RULE.get(rule, rule)]
@@ -401,7 +402,7 @@ def predict(fitted, P):
             continue
         seconds = model_seconds(model, job)
         if rule == "respond" and job["method"] == "dynamic":
-            seconds += DYNAMIC_S_PER_GRAIN_LOAD * job["N"] * job["loads"] * job["thetas"]
+            seconds += dynamic * job["N"] * job["loads"] * job["thetas"]
         minutes, mem = request(seconds, model_mb(model, job), rule, safety)
         out[rule] = {"runtime": minutes, "mem_mb": mem, "seconds": round(seconds, 1)}
     return out
