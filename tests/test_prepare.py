@@ -158,3 +158,22 @@ def test_killed_preparation_resumes_from_checkpoint_bit_for_bit(tmp_path, prep, 
     for v in ("x", "y", "vx", "vy", "w", "fn", "ft", "contact_i", "contact_j"):
         np.testing.assert_array_equal(a[v].values, b[v].values)
     assert a.attrs["sim_time"] == b.attrs["sim_time"]
+
+
+def test_runaway_flow_is_flowing_and_other_failures_are_raised():
+    from incline.dem import _kernels as K
+    from incline.dem.engine import SimulationError
+    from incline.prepare.protocols import RUNAWAY_VX, _runaway
+    ds = prepare_layer(PrepareConfig(prep="RL", alpha=0.0, n_grains=N, seed=1))
+    sim = simulation_from_layer(ds)
+    mob = sim.fixed == 0
+    overlap = SimulationError("overlap", K.ERR_OVERLAP)
+    with pytest.raises(SimulationError):          # a layer at rest: a real failure
+        _runaway(sim, overlap, {})
+    sim.vx[mob] = 2.0 * RUNAWAY_VX                # the whole layer sliding downhill
+    info = {}
+    assert _runaway(sim, overlap, info) == "flowing"
+    assert info["runaway_vx"] == pytest.approx(2.0 * RUNAWAY_VX)
+    assert _runaway(sim, SimulationError("box", K.ERR_BOX), {}) == "flowing"
+    with pytest.raises(SimulationError):          # NaN is never a flow
+        _runaway(sim, SimulationError("nan", K.ERR_NAN), {})

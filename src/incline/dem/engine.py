@@ -40,7 +40,12 @@ REBUILD_MIN_STEPS = 25
 
 
 class SimulationError(RuntimeError):
-    """A loud failure of the integration (NaN, excessive overlap, grain out of the box)."""
+    """A loud failure of the integration (NaN, excessive overlap, grain out of the box);
+    ``code`` is the kernel's error code (``_kernels.ERR_*``)."""
+
+    def __init__(self, message, code=None):
+        super().__init__(message)
+        self.code = code
 
 
 @dataclasses.dataclass(frozen=True)
@@ -198,14 +203,14 @@ class Simulation:
             raise SimulationError(
                 f"step {self.step}: overlap of grains {i} and {j} exceeds "
                 f"{self.max_overlap_frac} of the smaller radius (time step too large, "
-                "or grains inserted overlapping)")
+                "or grains inserted overlapping)", code)
         if code == K.ERR_NAN:
-            raise SimulationError(f"step {self.step}: grain {int(who)} has a non-finite position or spin")
+            raise SimulationError(f"step {self.step}: grain {int(who)} has a non-finite position or spin", code)
         if code == K.ERR_BOX:
             raise SimulationError(
                 f"step {self.step}: grain {int(who)} left the box (y = {self.y[who]:.4g} outside "
-                f"[{self.y_lo:.4g}, {self.y_hi:.4g}])")
-        raise SimulationError(f"step {self.step}: error code {code}")
+                f"[{self.y_lo:.4g}, {self.y_hi:.4g}])", code)
+        raise SimulationError(f"step {self.step}: error code {code}", code)
 
     def run(self, nsteps: int, gamma: float = 0.0, criterion: StaticCriterion | None = None,
             _held: int = 0):

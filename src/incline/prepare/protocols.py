@@ -25,6 +25,11 @@ outcome ``flowing``. Common to all:
   1156 time units of damped creep, so its outcome was set by max_time). The total simulated
   time of a protocol's settling stage is capped by ``max_time``; beyond it the outcome is
   ``flowing``.
+* Runaway flows: well above alpha_c a layer accelerates without bound until impacts overlap
+  more than the engine allows or a grain is thrown out of the box (measured: RL, N = 300 at
+  27-30 deg). If that happens after the protocol's own start (rain, AV flow) while the mobile
+  grains' mean downhill velocity exceeds ``RUNAWAY_VX`` (1 sqrt(g <d>)), the outcome is
+  ``flowing`` with ``info_runaway_time``; any other integration failure is raised.
 
 RL, rain-like: all N grains start at rest on a regular lattice of pitch ``rl_pitch``
 (> the largest diameter: no contacts) above the substrate; gravity acts from t = 0.
@@ -70,12 +75,13 @@ import numpy as np
 from .. import config as C
 from ..dem import _kernels as K
 from ..dem import grains as G
-from ..dem.engine import GAMMA_RELAX, Simulation, StaticCriterion
+from ..dem.engine import GAMMA_RELAX, Simulation, SimulationError, StaticCriterion
 from ..dem.params import ContactModel
 
 log = logging.getLogger("incline.prepare")
 
 PREPS = ("GG", "RL", "AV")
+RUNAWAY_VX = 1.0      # sqrt(g <d>): mean downhill velocity of a runaway flow (module docstring)
 MIN_THICKNESS = 4.0   # <d>: thinner layers are refused
 
 
@@ -242,6 +248,19 @@ def _holds(sim: Simulation, cfg: PrepareConfig, t_end: float) -> tuple[bool, flo
     return ke_max < cfg.ke_switch and sim.time >= t_stop - 0.5 * sim.dt, ke_max, disp
 
 
+def _runaway(sim: Simulation, err: SimulationError, info: dict) -> str:
+    """Outcome ``flowing`` for a flow that accelerated until the integration failed (overlap
+    or a grain out of the box while the mobile grains' mean vx > RUNAWAY_VX); re-raises any
+    other failure."""
+    mob = sim.fixed == 0
+    vx = float(np.mean(sim.vx[mob])) if mob.any() else 0.0
+    if err.code not in (K.ERR_OVERLAP, K.ERR_BOX) or not vx > RUNAWAY_VX:
+        raise err
+    log.warning("runaway flow at t %.1f (mean vx %.2f): %s; outcome flowing", sim.time, vx, err)
+    info.update(runaway_time=sim.time, runaway_vx=vx)
+    return "flowing"
+
+
 def _settle(sim: Simulation, cfg: PrepareConfig, t_end: float, label: str, info: dict,
             t_armed: float = 0.0, natural_first: bool = True) -> str:
     """Common end of every protocol: own dynamics until KE/grain < ke_switch (not before
@@ -286,10 +305,19 @@ def prepare_rl(cfg: PrepareConfig, rng, ckpt=None):
     else:
         sim = _rained(cfg, rng, cfg.alpha)
         x0 = sim.unwrapped_x()
-        info = _natural(sim, cfg, cfg.max_time, "RL")
-        if ckpt:
-            ckpt.save_sim("rl_natural", sim, info, {"x0": x0})
-    outcome = _settle(sim, cfg, cfg.max_time, "RL", info, natural_first=False)
+        info = {}
+        try:
+            info = _natural(sim, cfg, cfg.max_time, "RL")
+        except SimulationError as err:
+            outcome = _runaway(sim, err, info)
+        else:
+            if ckpt:
+                ckpt.save_sim("rl_natural", sim, info, {"x0": x0})
+    if "runaway_time" not in info:
+        try:
+            outcome = _settle(sim, cfg, cfg.max_time, "RL", info, natural_first=False)
+        except SimulationError as err:
+            outcome = _runaway(sim, err, info)
     info["t_settle"] = sim.time
     info["mean_travel_L"] = _mobile_disp(sim, x0) / sim.L
     return sim, outcome, info
@@ -348,13 +376,16 @@ def _av_stop(sim, cfg, info, x0):
     t_end = t_tilt + cfg.max_time
     sim.set_alpha(cfg.alpha)
     nmob = max(1, int(np.sum(sim.fixed == 0)))
-    sim.run(int(round(cfg.av_quench_time / sim.dt)), gamma=cfg.gamma_relax)
-    info["ke_quenched"] = sim.kinetic_energy() / nmob
-    t_armed = sim.time + cfg.release_time
-    _natural(sim, cfg, t_end, "AV", t_armed=t_armed)
-    info["ke_released"] = sim.kinetic_energy() / nmob
-    info["t_switch"] = sim.time - t_tilt
-    outcome = _settle(sim, cfg, t_end, "AV", info, natural_first=False)
+    try:
+        sim.run(int(round(cfg.av_quench_time / sim.dt)), gamma=cfg.gamma_relax)
+        info["ke_quenched"] = sim.kinetic_energy() / nmob
+        t_armed = sim.time + cfg.release_time
+        _natural(sim, cfg, t_end, "AV", t_armed=t_armed)
+        info["ke_released"] = sim.kinetic_energy() / nmob
+        info["t_switch"] = sim.time - t_tilt
+        outcome = _settle(sim, cfg, t_end, "AV", info, natural_first=False)
+    except SimulationError as err:
+        outcome = _runaway(sim, err, info)
     info["t_settle"] = sim.time - t_tilt
     info["mean_travel_L"] = _mobile_disp(sim, x0) / sim.L
     return sim, outcome, info
@@ -527,7 +558,10 @@ def prepare_gg(cfg: PrepareConfig, rng, ckpt=None):
     ds = np.asarray(stats["drop_steps"], float)
     info = {"drop_sim_time": t_sim, "drop_steps_mean": float(ds.mean()), "drop_steps_max": float(ds.max()),
             "drop_regions": stats["drop_regions"], "drops_unsettled": stats["drop_unsettled"]}
-    outcome = _settle(sim, cfg, cfg.max_time, "GG final", info)
+    try:
+        outcome = _settle(sim, cfg, cfg.max_time, "GG final", info)
+    except SimulationError as err:
+        outcome = _runaway(sim, err, info)
     info["t_settle"] = sim.time
     sim.gg_drops = np.asarray(drops)
     return sim, outcome, info
