@@ -32,7 +32,7 @@ scales:
       seeds: [0, 1]
       n_grains: 100
       aspect: 0.25
-      max_time: 60
+      max_time: 150
 
   # About an hour on 2 cores: enough layers and loads for visibly converged averages.
   small:
@@ -41,7 +41,7 @@ scales:
     seeds: [0, 1, 2, 3]
     n_grains: 1600
     aspect: 0.1667
-    max_time: 300
+    max_time: 1000
     n_loads: 12
     thetas: [0, -60, 60]
     coarse_graining_w: 4.0
@@ -51,7 +51,7 @@ scales:
       seeds: [0, 1, 2]
       n_grains: 300
       aspect: 0.1667
-      max_time: 200
+      max_time: 1000
 
   # The paper's scale: N = 3600, h ~ 23 <d>, alpha grids up to (and across) alpha_c,
   # 10 layers x 13 loads = 130 loads per alpha, the theta set of the fits.
@@ -64,7 +64,7 @@ scales:
     seeds: [0, 1, 2, 3, 4, 5, 6, 7, 8, 9]
     n_grains: 3600
     aspect: 0.1667
-    max_time: 400
+    max_time: 1000
     n_loads: 13
     thetas: [-60, -30, 0, 30, 60]
     coarse_graining_w: 6.0
@@ -74,4 +74,4 @@ scales:
       seeds: [0, 1, 2, 3, 4, 5]
       n_grains: 900
       aspect: 0.1667
-      max_time: 400
+      max_time: 1000

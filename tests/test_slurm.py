@@ -39,7 +39,7 @@ pytestmark = pytest.mark.slurm
 
 # one layer (RL, alpha 0, seed 0 or 1) of 60 grains and its two load points, one per batch
 REDUCED = [
-    "preps=[RL]", "alphas=[0]", "n_grains=60", "aspect=0.5", "max_time=40",
+    "preps=[RL]", "alphas=[0]", "n_grains=60", "aspect=0.5", "max_time=100",
     "n_loads=2", "load_batch=1", "thetas=[0,-60]", "coarse_graining_w=2.0",
 ]
 RES = "results/smoke"

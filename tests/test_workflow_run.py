@@ -18,9 +18,9 @@ pytestmark = [pytest.mark.slow,
               pytest.mark.skipif(not SNAKEMAKE.exists(), reason="snakemake not installed")]
 
 REDUCED = [
-    "preps=[RL,AV]", "alphas=[0,30]", "seeds=[0]", "n_grains=60", "aspect=0.5", "max_time=40",
+    "preps=[RL,AV]", "alphas=[0,30]", "seeds=[0]", "n_grains=60", "aspect=0.5", "max_time=100",
     "n_loads=3", "load_batch=2", "thetas=[0,-60]", "coarse_graining_w=2.0",
-    "alpha_c={preps: [RL], alphas: [10, 30], seeds: [0], n_grains: 60, aspect: 0.5, max_time: 40}",
+    "alpha_c={preps: [RL], alphas: [10, 30], seeds: [0], n_grains: 60, aspect: 0.5, max_time: 100}",
 ]
 RES = "results/smoke"
 

@@ -77,9 +77,10 @@ $defs:
       max_time:
         description: >
           time limit of a preparation, sqrt(<d>/g); a layer still moving then is `flowing`
+          (1000: no layer of the N = 300 scans stopped after 597, docs/prepare.md)
         type: number
         exclusiveMinimum: 0
-        default: 400.0
+        default: 1000.0
       prepare_options:
         description: >
           further options of `incline prepare`, name -> value (for example
@@ -153,7 +154,7 @@ $defs:
             default: [0, 1]
           n_grains: {type: integer, minimum: 20, default: 100}
           aspect: {type: number, exclusiveMinimum: 0, maximum: 10, default: 0.25}
-          max_time: {type: number, exclusiveMinimum: 0, default: 100.0}
+          max_time: {type: number, exclusiveMinimum: 0, default: 150.0}
         default: {}
       figures:
         description: figure output options

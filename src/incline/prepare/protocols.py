@@ -24,7 +24,11 @@ outcome ``flowing``. Common to all:
   long one waits (measured before this check, AV at N = 300: static at 20-24 deg after up to
   1156 time units of damped creep, so its outcome was set by max_time). The total simulated
   time of a protocol's settling stage is capped by ``max_time``; beyond it the outcome is
-  ``flowing``.
+  ``flowing``. Default max_time = 1000: in alpha_c scans at N = 300 with limits 400, 1200
+  and 2400 (benchmarks/alpha_c_scan.py; docs/prepare.md) no layer stopped later than 597 time
+  units (RL at 18 deg, one of 6 seeds flowed that long and stopped), and every layer still
+  moving at 1200 or 2400 was a steady flow (KE/grain >= 0.26, 2600 times ke_switch); at 400
+  that RL layer was cut short.
 * Runaway flows: well above alpha_c a layer accelerates without bound until impacts overlap
   more than the engine allows or a grain is thrown out of the box (measured: RL, N = 300 at
   27-30 deg). If that happens after the protocol's own start (rain, AV flow) while the mobile
@@ -106,7 +110,7 @@ class PrepareConfig:
     hold_time: float = C.STATIC_HOLD_TIME
     gamma_relax: float = GAMMA_RELAX
     ke_switch: float = 1e-4
-    max_time: float = 400.0
+    max_time: float = 1000.0
     rl_pitch: float = 1.25
     rl_y0: float = 1.5
     av_flow_alpha: float = 20.0
@@ -152,10 +156,12 @@ class PrepareConfig:
             v = getattr(self, f)
             if not (v > 0 and math.isfinite(v)):
                 bad(f, v, "> 0")
-        need = self.release_time + (self.av_quench_time if self.prep == "AV" else 0.0)
+        # the least a layer needs: (AV: damped quench + release before the switch) + check
+        need = self.release_time * (2 if self.prep == "AV" else 1) + (
+            self.av_quench_time if self.prep == "AV" else 0.0)
         if need >= self.max_time:
             bad("max_time", self.max_time,
-                f"> {need:g} (the release check{' and the AV quench' if self.prep == 'AV' else ''}"
+                f"> {need:g} (the release check{', the AV quench and release' if self.prep == 'AV' else ''}"
                 " must fit in it)")
         if self.rl_pitch <= self.d_max:
             bad("rl_pitch", self.rl_pitch, f"> d_max = {self.d_max} (grains must not touch)")
