@@ -239,9 +239,9 @@ def _quench(sim: Simulation, cfg: PrepareConfig, t_end: float, label: str):
 def _holds(sim: Simulation, cfg: PrepareConfig, t_end: float) -> tuple[bool, float, float]:
     """Release check: own dynamics (no global damping) for release_time, in chunks on global
     step multiples; True if the kinetic energy per grain stayed below ke_switch at every
-    chunk end. Returns (held, largest KE/grain seen, largest grain displacement, <d>)."""
-    nmob = max(1, int(np.sum(sim.fixed == 0)))
+    chunk end. Returns (held, largest KE/grain seen, largest grain displacement in <d>)."""
     mob = sim.fixed == 0
+    nmob = max(1, int(mob.sum()))
     x0, y0 = sim.unwrapped_x()[mob], sim.y[mob].copy()
     t_stop = min(t_end, sim.time + cfg.release_time)
     ke_max = 0.0
@@ -250,7 +250,7 @@ def _holds(sim: Simulation, cfg: PrepareConfig, t_end: float) -> tuple[bool, flo
         ke_max = max(ke_max, sim.kinetic_energy() / nmob)
         if ke_max >= cfg.ke_switch:
             break
-    disp = float(np.max(np.hypot(sim.unwrapped_x()[mob] - x0, sim.y[mob] - y0))) if nmob else 0.0
+    disp = float(np.max(np.hypot(sim.unwrapped_x()[mob] - x0, sim.y[mob] - y0), initial=0.0))
     return ke_max < cfg.ke_switch and sim.time >= t_stop - 0.5 * sim.dt, ke_max, disp
 
 
@@ -312,18 +312,14 @@ def prepare_rl(cfg: PrepareConfig, rng, ckpt=None):
         sim = _rained(cfg, rng, cfg.alpha)
         x0 = sim.unwrapped_x()
         info = {}
-        try:
-            info = _natural(sim, cfg, cfg.max_time, "RL")
-        except SimulationError as err:
-            outcome = _runaway(sim, err, info)
-        else:
+    try:
+        if not got:
+            info.update(_natural(sim, cfg, cfg.max_time, "RL"))
             if ckpt:
                 ckpt.save_sim("rl_natural", sim, info, {"x0": x0})
-    if "runaway_time" not in info:
-        try:
-            outcome = _settle(sim, cfg, cfg.max_time, "RL", info, natural_first=False)
-        except SimulationError as err:
-            outcome = _runaway(sim, err, info)
+        outcome = _settle(sim, cfg, cfg.max_time, "RL", info, natural_first=False)
+    except SimulationError as err:
+        outcome = _runaway(sim, err, info)
     info["t_settle"] = sim.time
     info["mean_travel_L"] = _mobile_disp(sim, x0) / sim.L
     return sim, outcome, info
