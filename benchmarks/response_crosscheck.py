@@ -3,7 +3,7 @@ against the linear solve, on the same load grains (issue 5).
 
     python benchmarks/response_crosscheck.py N [--preps RL GG AV] [--alphas 0 RL=15 GG=24 AV=19]
         [--loads 6] [--seed 1] [--thetas 0 -60 60] [--F0 1] [--layers DIR] [--per-load]
-        [--depth MIN MAX | --surface-tol S]
+        [--depth MIN MAX | --surface-tol S] [--ramp T] [--geometry baseline|own]
 
 ``--alphas``: a number applies to every preparation, ``PREP=ALPHA`` to that one only.
 Layers are prepared with ``incline.prepare`` (seed ``--seed``) and cached in ``--layers``
@@ -71,13 +71,15 @@ def figures(dyn, lin):
     return per.max(axis=0), mean, per
 
 
-def crosscheck(ds, loads, thetas, F0, per_load=False, half=False):
+def crosscheck(ds, loads, thetas, F0, per_load=False, half=False, ramp=None, geometry="baseline"):
     t0 = time.perf_counter()
     lin = respond(ds, thetas, load_grains=loads, method="linear", F0=F0)
     t1 = time.perf_counter()
-    dyn = respond(ds, thetas, load_grains=loads, method="dynamic", F0=F0)
+    dyn = respond(ds, thetas, load_grains=loads, method="dynamic", F0=F0, ramp_time=ramp,
+                  dynamic_geometry=geometry)
     t2 = time.perf_counter()
-    dh = respond(ds, thetas, load_grains=loads, method="dynamic", F0=0.5 * F0) if half else None
+    dh = respond(ds, thetas, load_grains=loads, method="dynamic", F0=0.5 * F0,
+                 ramp_time=ramp, dynamic_geometry=geometry) if half else None
     name = f"{ds.attrs['prep']}\t{float(ds.attrs['alpha']):g}\t{ds.sizes['grain']}\t{float(ds.attrs['h']):.2f}"
     rows = []
     for m, th in enumerate(lin.theta.values):
@@ -129,6 +131,13 @@ def main(argv=None):
     ap.add_argument("--half", action="store_true",
                     help="also the dynamic response at F0/2: its difference from that at F0 "
                          "(both divided by their force), same figures: the DEM's own nonlinearity")
+    ap.add_argument("--ramp", type=float, default=None,
+                    help="dynamic method: the load grows in RAMP_STEPS equal steps over this "
+                         "simulated time before the relaxation (default: the package's "
+                         "RAMP_TIME; 0: applied at once)")
+    ap.add_argument("--geometry", choices=["baseline", "own"], default="baseline",
+                    help="dynamic method: force changes on the baseline geometry (default), "
+                         "or stress after minus before, each with its own geometry")
     ap.add_argument("--depth", type=float, nargs=2, default=None, metavar=("MIN", "MAX"),
                     help="band of the load grains' top below the local surface, <d> "
                          "(default: the package's, LOAD_DEPTH_MIN..LOAD_DEPTH_MAX)")
@@ -147,7 +156,7 @@ def main(argv=None):
             kw = {} if a.depth is None else {"depth_min": a.depth[0], "depth_max": a.depth[1]}
             loads = choose_load_grains(ds, a.loads, int(ds.attrs["seed"]),
                                        surface_tol=a.surface_tol, **kw)
-            for r in crosscheck(ds, loads, a.thetas, a.F0, a.per_load, a.half):
+            for r in crosscheck(ds, loads, a.thetas, a.F0, a.per_load, a.half, a.ramp, a.geometry):
                 print(r, flush=True)
 
 

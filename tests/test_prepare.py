@@ -177,3 +177,42 @@ def test_runaway_flow_is_flowing_and_other_failures_are_raised():
     assert _runaway(sim, SimulationError("box", K.ERR_BOX), {}) == "flowing"
     with pytest.raises(SimulationError):          # NaN is never a flow
         _runaway(sim, SimulationError("nan", K.ERR_NAN), {})
+
+
+def test_gg_whole_deposit_relaxation_balances_every_grain():
+    """The periodic whole-deposit relaxation of the fast GG scheme (gg_global_rows) leaves
+    every grain of the deposit balanced to the drop criterion (net force incl. weight
+    below gg_force_tol m g): three grains placed at rest in a column, none relaxed, are
+    out of balance before and in balance after."""
+    from incline.prepare import protocols as P
+    cfg = PrepareConfig(prep="GG", alpha=10.0, n_grains=N, seed=3, gg_global_rows=0.0)
+    rng = np.random.default_rng(cfg.seed)
+    L, (xs, ys, rs, ms), d = P._substrate_and_sizes(cfg, rng)
+    store = P._GrainStore(xs, ys, rs, ms, 3)
+    x0 = 0.5 * L
+    m = P.G.masses(d, cfg.size_dist, cfg.d_min, cfg.d_max)
+    for k in range(3):
+        r = 0.5 * d[k]
+        y = P._drop_height(x0, r, store.x[:store.n], store.y[:store.n], store.r[:store.n], L)
+        store.add(x0 + 0.01 * k, y + cfg.gg_gap, r, m[k])
+    crit = P.StaticCriterion(cfg.gg_force_tol, 1e-6, cfg.gg_hold_time, check_every=10)
+
+    def worst_imbalance():
+        sim = store.simulation(np.arange(store.n), np.zeros(store.n, bool), cfg.model(), cfg.alpha, L)
+        mob = sim.fixed == 0
+        fx, fy, tq = sim.pair_force_check()
+        gx, gy = sim.gravity
+        w = sim.mass[mob]
+        return float(np.max(np.hypot(fx[mob] + w * gx, fy[mob] + w * gy) / w))
+
+    assert worst_imbalance() > 0.5            # grains placed at rest, not yet in contact
+    t, steps, wall = P._relax_whole(store, cfg.model(), cfg, crit, L)
+    assert steps > 0 and t < cfg.gg_max_drop_time
+    assert worst_imbalance() < cfg.gg_force_tol
+
+
+def test_gg_whole_deposit_relaxations_are_counted():
+    ds = prepare_layer(PrepareConfig(prep="GG", alpha=0.0, n_grains=N, seed=5))
+    L = ds.attrs["L"]
+    every = max(1, round(0.25 * L / float(np.mean(2 * ds.radius.values[ds.fixed.values == 0]))))
+    assert ds.attrs["info_global_relaxations"] == (N - 1) // every

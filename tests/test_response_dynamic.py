@@ -10,6 +10,15 @@ max over t |a - b| / peak over t of |sigma_nn| (linear, or the dynamic one at F0
   2.5 %. So at +-60 deg the 5 % holds for the mean profile, not for every load: tested so.
 * dynamic at F0/2 vs F0 (theta = 0), per load: 0.03-1.7 %; at -F0 vs F0: 0.1-6.2 % per load
   (a pull of 1 <m> g opens a contact under one load), 0.9 % for the mean profile.
+* at F0 = 0.01 <m> g no contact slides, opens or closes and dynamic and linear agree per
+  load to 0.01 % at every angle: the linear solve is the DEM's small-load limit, and the
+  per-load gaps at F0 = 1 are the DEM's own nonlinearity (contacts near the load that
+  reach the Coulomb cone: 8-11 per angle over the 6 loads).
+
+The dynamic profiles coarse-grain the change of every contact force on the baseline
+geometry (``dynamic_geometry="baseline"``), as the linear ones do; with each state's own
+geometry the static forces times the change of the branch vectors add 0.7-1.0 % at
+F0 = 0.01 (measured), a term the paper's "difference of the contact forces" leaves out.
 
 With seed 2 the figures are alike (theta = 60: per load 0.3-5.8 %, mean 2.0 %).
 """
@@ -66,6 +75,63 @@ def test_dynamic_and_linear_agree_for_normal_loads(dynamic, linear):
 def test_dynamic_and_linear_mean_profiles_agree_for_oblique_loads(dynamic, linear):
     d, l = dynamic.sigma.values[:, 1:].mean(axis=0), linear.sigma.values[:, 1:].mean(axis=0)
     assert _rel(d, l, l).max() < 0.05
+
+
+@pytest.fixture(scope="module")
+def small_force(layer):
+    """F0 = 0.01 <m> g, far inside the linear regime: no contact slides, opens or closes."""
+    kw = dict(thetas=[0.0, -60.0, 60.0], n_loads=6, seed=0, F0=0.01)
+    return respond(layer, method="dynamic", **kw), respond(layer, method="linear", **kw)
+
+
+def test_dynamic_and_linear_agree_per_load_in_the_linear_regime(small_force):
+    """The linear solve is the DEM's own small-load limit, load by load and at every angle
+    (measured: at most 0.01 % of the sigma_nn peak)."""
+    d, l = small_force
+    assert (d.n_slid.values == 0).all() and (d.n_opened.values == 0).all()
+    assert (d.n_closed.values == 0).all()
+    assert _rel(d.sigma.values, l.sigma.values, l.sigma.values).max() < 0.001
+
+
+def test_ramped_load_reaches_the_same_equilibrium_in_the_linear_regime(layer, small_force):
+    ramped = respond(layer, thetas=[60.0], n_loads=6, seed=0, F0=0.01, method="dynamic",
+                     ramp_time=5.0)
+    d = small_force[0].sigma.values[:, 2:]
+    assert ramped.attrs["ramp_time"] == 5.0
+    assert _rel(ramped.sigma.values, d, d).max() < 0.001
+    assert ramped.steps.values.min() > small_force[0].steps.values[:, 2].min()
+
+
+def test_bad_ramp_is_refused(layer):
+    with pytest.raises(ValueError, match="ramp_time"):
+        respond(layer, thetas=[0.0], n_loads=1, seed=0, method="dynamic", ramp_time=-1.0)
+
+
+def test_force_difference_pairs_contacts_across_states():
+    """A contact stored the other way round (j, i) is the same contact with the opposite
+    force; one present in one state only counts as zero force in the other; the geometry
+    is the baseline's."""
+    from incline.response.api import _force_difference
+    from incline.response.coarse import tn_components
+    base = {"x": np.array([0.0, 0.0, 1.0]), "y": np.array([0.0, 1.0, 1.0]),
+            "contact_i": np.array([0, 1]), "contact_j": np.array([1, 2]),
+            "nx": np.array([0.0, 1.0]), "ny": np.array([1.0, 0.0]),
+            "fn": np.array([1.0, 2.0]), "ft": np.array([0.0, 0.0])}
+    after = {"x": np.array([0.1, 0.1, 1.2]), "y": np.array([0.0, 1.0, 1.0]),
+             "contact_i": np.array([1, 0]), "contact_j": np.array([0, 2]),
+             "nx": np.array([0.0, 0.7071067811865476]), "ny": np.array([-1.0, 0.7071067811865476]),
+             "fn": np.array([1.5, 0.5]), "ft": np.array([0.25, 0.0])}
+    c, (dt, dn) = _force_difference(base, after, ys=2.0, L=10.0)
+    # pairs sorted: (0, 1), (0, 2), (1, 2); force of the lower index on the higher
+    # (0, 1): after, 1 on 0 is 1.5 (0, -1) + 0.25 (1, 0), so 0 on 1 is (-0.25, 1.5)
+    ex = np.array([-0.25 - 0.0, 0.5 * 0.7071067811865476, 0.0 - 2.0])
+    ey = np.array([1.5 - 1.0, 0.5 * 0.7071067811865476, 0.0])
+    et, en = tn_components(ex, ey)
+    np.testing.assert_allclose(dt, et, atol=1e-15)
+    np.testing.assert_allclose(dn, en, atol=1e-15)
+    # geometry from the baseline positions: branch of (0, 2) is (1, 1)
+    np.testing.assert_allclose(c.lt, [0.0, 1.0, 1.0])
+    np.testing.assert_allclose(c.ln, [-1.0, -1.0, 0.0])
 
 
 def test_dynamic_sum_rules(dynamic):

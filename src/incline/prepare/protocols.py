@@ -61,11 +61,18 @@ within ``gg_active_radius`` of the dropped grain move, those in a further shell 
 ``gg_shell`` are held fixed for the time of the drop, the rest is left out; the region
 follows the new grain if it rolls away. The relaxation criterion between drops is the
 static criterion with ``gg_force_tol`` (1e-2) held for ``gg_hold_time`` (0.2), under
-global damping ``gg_gamma`` (5). After the last drop the whole layer settles like the
-others (own dynamics to the switch, quench, release check). The drops themselves are
-damped: a dropped grain cannot gather speed rolling down the slope, which an undamped
-deposit allows; the release check tests the finished layer, not the deposition. ``gg_scheme="full"`` relaxes the whole layer after every drop instead
-(the slow reference; tests compare the two).
+global damping ``gg_gamma`` (2, about critical for a grain rocking in its pocket: with 5
+the drops were overdamped and cost 1.6x the steps). A local region never passes on the
+weight it gains to the grains below it, so every ``gg_global_rows`` (0.25) rows of grains
+(that many times L / <d> drops) the whole deposit is relaxed once under the same damping
+and criterion: without it the deep layers took the whole weight only in the final settle,
+and the layers came out with a 12 % weaker four-fold contact anisotropy than the slow
+reference (-2.5 standard errors over 14 seeds, docs/prepare.md). After the last drop the
+whole layer settles like the others (own dynamics to the switch, quench, release check).
+The drops themselves are damped: a dropped grain cannot gather speed rolling down the
+slope, which an undamped deposit allows; the release check tests the finished layer, not
+the deposition. ``gg_scheme="full"`` relaxes the whole layer after every drop instead
+(the slow reference; ``benchmarks/gg_local_vs_full.py`` compares the two).
 """
 from __future__ import annotations
 
@@ -125,10 +132,11 @@ class PrepareConfig:
     gg_active_radius: float = 4.0
     gg_shell: float = 2.5
     gg_force_tol: float = 1e-2
-    gg_gamma: float = 5.0
+    gg_gamma: float = 2.0
     gg_hold_time: float = 0.2
     gg_max_drop_time: float = 50.0
     gg_scheme: str = "local"
+    gg_global_rows: float = 0.25
     gg_checkpoint_every: int = 200
 
     def validate(self):
@@ -149,6 +157,8 @@ class PrepareConfig:
             bad("av_flow_alpha", self.av_flow_alpha, "(0, 60) degrees")
         if self.gg_scheme not in ("local", "full"):
             bad("gg_scheme", self.gg_scheme, "'local' or 'full'")
+        if not (self.gg_global_rows >= 0 and math.isfinite(self.gg_global_rows)):
+            bad("gg_global_rows", self.gg_global_rows, ">= 0 (0: no whole-layer relaxation)")
         for f in ("max_time", "gamma_relax", "ke_switch", "rl_pitch", "av_flow_lengths",
                   "gg_gap", "gg_active_radius", "gg_shell", "gg_force_tol", "gg_hold_time",
                   "gg_gamma", "av_steady_window", "av_steady_tol", "av_quench_time",
@@ -477,6 +487,19 @@ class _GrainStore:
                 self.springs[(min(ga, gb), max(ga, gb))] = float(v)
 
 
+def _relax_whole(store, model, cfg, crit, L):
+    """Whole deposit relaxed under the drops' damping and criterion (``gg_global_rows``):
+    returns (simulated time, steps, wall seconds)."""
+    t0 = _time.perf_counter()
+    idx = np.arange(store.n)
+    sim = store.simulation(idx, np.zeros(store.n, bool), model, cfg.alpha, L)
+    while sim.time < cfg.gg_max_drop_time:
+        if sim.run(500, gamma=cfg.gg_gamma, criterion=crit)[0] == "static":
+            break
+    store.write_back(sim, idx, sim.fixed == 0)
+    return sim.time, sim.step, _time.perf_counter() - t0
+
+
 def prepare_gg(cfg: PrepareConfig, rng, ckpt=None):
     L, (xs, ys, rs, ms), d = _substrate_and_sizes(cfg, rng)
     mass = G.masses(d, cfg.size_dist, cfg.d_min, cfg.d_max)
@@ -484,18 +507,21 @@ def prepare_gg(cfg: PrepareConfig, rng, ckpt=None):
     store = _GrainStore(xs, ys, rs, ms, cfg.n_grains)
     model = cfg.model()
     drop_crit = StaticCriterion(cfg.gg_force_tol, 1e-6, cfg.gg_hold_time, check_every=10)
-    stats = {"drop_steps": [], "drop_regions": 0, "drop_unsettled": 0}
+    stats = {"drop_steps": [], "drop_regions": 0, "drop_unsettled": 0,
+             "global_relaxations": 0, "global_steps": 0, "global_wall": 0.0}
     drops = []
     last = _time.monotonic()
     t_sim = 0.0
     k_start = 0
+    global_every = max(1, round(cfg.gg_global_rows * L / float(np.mean(d)))) if cfg.gg_global_rows > 0 else 0
     got = ckpt.load_arrays("gg_drops") if ckpt else None
     if got:
         arr, saved = got
         store.restore(arr)
         drops = [tuple(p) for p in arr["drops"]]
         stats = {"drop_steps": list(arr["drop_steps"]), "drop_regions": saved["drop_regions"],
-                 "drop_unsettled": saved["drop_unsettled"]}
+                 "drop_unsettled": saved["drop_unsettled"],
+                 **{k: saved.get(k, 0) for k in ("global_relaxations", "global_steps", "global_wall")}}
         t_sim, k_start = saved["t_sim"], saved["k"] + 1
     for k in range(k_start, cfg.n_grains):
         rn = 0.5 * d[k]
@@ -542,6 +568,13 @@ def prepare_gg(cfg: PrepareConfig, rng, ckpt=None):
             t_drop += sim.time
             steps += sim.step
             store.write_back(sim, idx, movable)
+        if (cfg.gg_scheme == "local" and global_every and (k + 1) % global_every == 0
+                and k + 1 < cfg.n_grains):
+            t_glob, st_glob, wall_glob = _relax_whole(store, model, cfg, drop_crit, L)
+            t_drop += t_glob
+            stats["global_relaxations"] += 1
+            stats["global_steps"] += st_glob
+            stats["global_wall"] += wall_glob
         t_sim += t_drop
         if not settled:
             stats["drop_unsettled"] += 1
@@ -550,8 +583,9 @@ def prepare_gg(cfg: PrepareConfig, rng, ckpt=None):
             arr = store.to_arrays()
             arr.update(drops=np.asarray(drops), drop_steps=np.asarray(stats["drop_steps"], np.int64))
             ckpt.save_arrays("gg_drops", arr, {"k": k, "t_sim": t_sim,
-                                               "drop_regions": stats["drop_regions"],
-                                               "drop_unsettled": stats["drop_unsettled"]})
+                                               **{q: stats[q] for q in (
+                                                   "drop_regions", "drop_unsettled", "global_relaxations",
+                                                   "global_steps", "global_wall")}})
         if _time.monotonic() - last > 5.0:
             log.info("GG: %d / %d grains dropped, simulated time %.1f", k + 1, cfg.n_grains, t_sim)
             last = _time.monotonic()
@@ -559,7 +593,9 @@ def prepare_gg(cfg: PrepareConfig, rng, ckpt=None):
     sim = store.simulation(idx, np.zeros(store.n, bool), model, cfg.alpha, L)
     ds = np.asarray(stats["drop_steps"], float)
     info = {"drop_sim_time": t_sim, "drop_steps_mean": float(ds.mean()), "drop_steps_max": float(ds.max()),
-            "drop_regions": stats["drop_regions"], "drops_unsettled": stats["drop_unsettled"]}
+            "drop_regions": stats["drop_regions"], "drops_unsettled": stats["drop_unsettled"],
+            "global_relaxations": stats["global_relaxations"], "global_steps": stats["global_steps"],
+            "global_wall": stats["global_wall"]}
     try:
         outcome = _settle(sim, cfg, cfg.max_time, "GG final", info)
     except SimulationError as err:

@@ -11,8 +11,11 @@ Contract of the dynamic relaxation (``incline.response.dynamic``, written with t
 (or Layer-like xr.Dataset) with either
 
 * ``x``, ``y`` (grain positions after) and ``contact_i``, ``contact_j``, ``nx``, ``ny``,
-  ``fn``, ``ft`` (the contacts after, Layer meaning): the response is the coarse-grained
-  stress after minus before, each with its own geometry; or
+  ``fn``, ``ft`` (the contacts after, Layer meaning): the response is the change of every
+  contact force (after minus before; a contact present in one state only counts as zero
+  force in the other) coarse-grained on the baseline's geometry (``dynamic_geometry=
+  "baseline"``, default), or the coarse-grained stress after minus before, each with its
+  own geometry (``"own"``); or
 * ``dfn``, ``dft`` per contact of the static layer: the change of the force vector of i on
   j projected on the static frame (n, t), as the linear solver gives it;
 
@@ -95,10 +98,46 @@ def _state_contacts(state, ys, L):
     return c, tn_components(fx, fy)
 
 
-def _dynamic_profiles(res, ds, contacts, base, t_load, t_over_h, h, strip, w, b, ys, L):
+def _pair_forces(state):
+    """{(lo, hi): (fx, fy)} force of grain lo on grain hi, simulation frame, of a state."""
+    get = (lambda k: np.asarray(state[k].values if hasattr(state[k], "values") else state[k]))
+    i, j = get("contact_i").astype(np.int64), get("contact_j").astype(np.int64)
+    fx, fy = force_vectors(get("nx"), get("ny"), get("fn"), get("ft"))
+    sgn = np.where(i < j, 1.0, -1.0)
+    lo, hi = np.minimum(i, j), np.maximum(i, j)
+    return {(a, b): (u, v) for a, b, u, v in zip(lo.tolist(), hi.tolist(), (sgn * fx).tolist(),
+                                                  (sgn * fy).tolist())}
+
+
+def _force_difference(base_state, state, ys, L):
+    """Change of every contact force from ``base_state`` to ``state`` (a contact absent
+    from one counts as zero force there), on the geometry of ``base_state``: the union of
+    the two states' contacts, with the baseline positions. Returns (Contacts, (d_t, d_n))."""
+    get = (lambda st, k: np.asarray(st[k].values if hasattr(st[k], "values") else st[k]))
+    f0, f1 = _pair_forces(base_state), _pair_forces(state)
+    pairs = sorted(set(f0) | set(f1))
+    z = (0.0, 0.0)
+    dfx = np.array([f1.get(p, z)[0] - f0.get(p, z)[0] for p in pairs])
+    dfy = np.array([f1.get(p, z)[1] - f0.get(p, z)[1] for p in pairs])
+    ci = np.array([p[0] for p in pairs], np.int64)
+    cj = np.array([p[1] for p in pairs], np.int64)
+    c = Contacts.from_arrays(get(base_state, "x"), get(base_state, "y"), ci, cj, L, ys)
+    return c, tn_components(dfx, dfy)
+
+
+GEOMETRIES = ("baseline", "own")
+
+
+def _dynamic_profiles(res, ds, contacts, base, t_load, t_over_h, h, strip, w, b, ys, L,
+                      base_state=None, geometry="baseline"):
     """Strip profiles and period integrals of relaxed states ``res[g][m]`` minus the
     baseline ``base = (contacts, (f_t, f_n))`` (see the module docstring for the two
-    accepted forms; ``contacts``: the static layer's, for the ``dfn`` form)."""
+    accepted forms; ``contacts``: the static layer's, for the ``dfn`` form). State form:
+    ``geometry="baseline"`` coarse-grains the change of each contact force on the
+    geometry of ``base_state`` (the paper's "difference of the contact forces after and
+    before"); ``"own"`` subtracts the stress of the baseline from that of the state, each
+    with its own geometry (it also counts the static forces times the change of the
+    branch vectors, a term of order f_static / kn per contact)."""
     G, T = len(res), len(res[0])
     sigma = np.empty((G, T, 3, np.size(t_over_h)))
     sums = np.empty((2, G, T))
@@ -115,6 +154,10 @@ def _dynamic_profiles(res, ds, contacts, base, t_load, t_over_h, h, strip, w, b,
                                                         np.asarray(st["dfn"]), np.asarray(st["dft"])))
                 sigma[g, m] = strip_profiles(contacts, d_t, d_n, pts, dn, w=w, b=b)
                 sums[:, g, m] = period_integrals(contacts, d_t, d_n, t_load[g], dn, w=w, b=b)
+            elif geometry == "baseline":
+                c1, f1 = _force_difference(base_state, st, ys, L)
+                sigma[g, m] = strip_profiles(c1, *f1, pts, dn, w=w, b=b)
+                sums[:, g, m] = period_integrals(c1, *f1, t_load[g], dn, w=w, b=b)
             else:
                 c1, f1 = _state_contacts(st, ys, L)
                 sigma[g, m] = strip_profiles(c1, *f1, pts, dn, w=w, b=b) - before
@@ -129,7 +172,7 @@ def respond(layer_ds, thetas=(0.0, -60.0, 60.0), n_loads=DEFAULT_N_LOADS, *, met
             seed=None, w=COARSE_GRAINING_W, F0=DEFAULT_F0, t_over_h=T_OVER_H, strip_b=STRIP_B,
             eps=QUASI_SLIDING_EPS, reg=REGULARISATION, load_depth_min=LOAD_DEPTH_MIN,
             load_depth_max=LOAD_DEPTH_MAX, surface_tol=None, load_grains=None, store_forces=False, slip_iterations=0, dynamic_baseline="relaxed",
-            **dynamic_kwargs):
+            dynamic_geometry="baseline", **dynamic_kwargs):
     """Per-load bottom profiles of one layer (see :mod:`.profiles` for depth and kernel).
 
     Parameters: ``thetas`` overload angles (degrees); ``n_loads`` load points
@@ -147,6 +190,9 @@ def respond(layer_ds, thetas=(0.0, -60.0, 60.0), n_loads=DEFAULT_N_LOADS, *, met
     layer; ``"relaxed"`` subtracts the layer relaxed once more without load under the
     same criterion (one more relaxation per layer), so that the part of the prepared
     layer's residual imbalance that the relaxation removes is not counted as response.
+    ``dynamic_geometry`` (state form): ``"baseline"`` (default) coarse-grains the change of
+    every contact force on the baseline geometry, as the linear response does; ``"own"``
+    the stress after minus the stress before, each with its own geometry.
     A layer whose outcome is not ``static`` gives a dataset with no load and its outcome.
     """
     if method not in METHODS:
@@ -214,18 +260,33 @@ def respond(layer_ds, thetas=(0.0, -60.0, 60.0), n_loads=DEFAULT_N_LOADS, *, met
                                           strip["depth_n"], w=w, b=strip_b)
     else:
         mod = _dynamic_module()
+        ramp = dynamic_kwargs.get("ramp_time")
+        if ramp is not None and not (np.isfinite(ramp) and ramp >= 0):
+            raise ValueError(f"ramp_time = {ramp!r} is outside the allowed range [0, inf) "
+                             "(simulated time units)")
         if dynamic_baseline not in ("static", "relaxed"):
             raise ValueError(f"dynamic_baseline must be 'static' or 'relaxed', got {dynamic_baseline!r}")
         base = (contacts, (f_t0, f_n0))
+        if dynamic_geometry not in GEOMETRIES:
+            raise ValueError(f"dynamic_geometry must be one of {GEOMETRIES}, got {dynamic_geometry!r}")
+        base_state = ds
+        if dynamic_kwargs.get("force_tol") is None and hasattr(mod, "response_criterion"):
+            # the baseline (F0 = 0) must be relaxed to the loads' criterion, which scales with F0
+            dynamic_kwargs = {**dynamic_kwargs,
+                              "force_tol": mod.response_criterion(ds, None, F0).force_tol}
         if dynamic_baseline == "relaxed":
             st0 = mod.respond_dynamic(ds, loads[:1], [0.0], 0.0, **dynamic_kwargs)[0][0]
             if "dfn" in st0:
                 raise ValueError("dynamic_baseline='relaxed' needs relaxed states, not dfn/dft")
             base = _state_contacts(st0, ys, L)
+            base_state = st0
         res = mod.respond_dynamic(ds, loads, thetas, F0, **dynamic_kwargs)
         sigma, sums, info_arr = _dynamic_profiles(res, ds, contacts, base, t_load, t_over_h,
-                                                  h, strip, w, strip_b, ys, L)
-        extra = {"dynamic_baseline": dynamic_baseline}
+                                                  h, strip, w, strip_b, ys, L,
+                                                  base_state=base_state, geometry=dynamic_geometry)
+        extra = {"dynamic_baseline": dynamic_baseline, "dynamic_geometry": dynamic_geometry,
+                 "dynamic_force_tol": float(dynamic_kwargs.get("force_tol") or float("nan")),
+                 "ramp_time": float(getattr(mod, "RAMP_TIME", 0.0) if ramp is None else ramp)}
         long = {"n_opened": "contacts opened during the relaxation",
                 "n_closed": "contacts closed during the relaxation",
                 "n_slid": "contacts that reached the Coulomb limit during the relaxation",

@@ -14,7 +14,8 @@ def _respond(args):
                   F0=args.F0, strip_b=args.strip, store_forces=args.store_forces,
                   slip_iterations=args.slip_iterations, dynamic_baseline=args.baseline,
                   load_depth_min=args.load_depth[0], load_depth_max=args.load_depth[1],
-                  surface_tol=args.surface_tol)
+                  surface_tol=args.surface_tol,
+                  **({} if args.ramp_time is None else {"ramp_time": args.ramp_time}))
     wild = {k: layer.attrs[k] for k in ("prep", "alpha", "seed") if k in layer.attrs}
     write_netcdf(out, args.out, config=vars_config(args), **wild)
     return 0
@@ -64,6 +65,10 @@ def register(sub):
     p.add_argument("--baseline", choices=["static", "relaxed"], default="relaxed",
                    help="dynamic method: subtract the static layer, or the layer relaxed once "
                         "more without load (default relaxed)")
+    p.add_argument("--ramp-time", type=float, default=None,
+                   help="dynamic method: the overload grows in equal steps over this simulated "
+                        "time before the relaxation, sqrt(<d>/g) (default: "
+                        "incline.response.dynamic.RAMP_TIME; 0: applied at once)")
     p.add_argument("--out", required=True, help="output netCDF")
     p.set_defaults(func=_respond)
 
