@@ -4,6 +4,7 @@ against the linear solve, on the same load grains (issue 5).
     python benchmarks/response_crosscheck.py N [--preps RL GG AV] [--alphas 0 RL=15 GG=24 AV=19]
         [--loads 6] [--seed 1] [--thetas 0 -60 60] [--F0 1] [--layers DIR] [--per-load]
         [--depth MIN MAX | --surface-tol S] [--ramp T] [--geometry baseline|own]
+        [--slip-iterations K]
 
 ``--alphas``: a number applies to every preparation, ``PREP=ALPHA`` to that one only.
 Layers are prepared with ``incline.prepare`` (seed ``--seed``) and cached in ``--layers``
@@ -71,9 +72,11 @@ def figures(dyn, lin):
     return per.max(axis=0), mean, per
 
 
-def crosscheck(ds, loads, thetas, F0, per_load=False, half=False, ramp=None, geometry="baseline"):
+def crosscheck(ds, loads, thetas, F0, per_load=False, half=False, ramp=None, geometry="baseline",
+               slip_iterations=0):
     t0 = time.perf_counter()
-    lin = respond(ds, thetas, load_grains=loads, method="linear", F0=F0)
+    lin = respond(ds, thetas, load_grains=loads, method="linear", F0=F0,
+                  slip_iterations=slip_iterations)
     t1 = time.perf_counter()
     dyn = respond(ds, thetas, load_grains=loads, method="dynamic", F0=F0, ramp_time=ramp,
                   dynamic_geometry=geometry)
@@ -135,6 +138,8 @@ def main(argv=None):
                     help="dynamic method: the load grows in RAMP_STEPS equal steps over this "
                          "simulated time before the relaxation (default: the package's "
                          "RAMP_TIME; 0: applied at once)")
+    ap.add_argument("--slip-iterations", type=int, default=0,
+                    help="linear method: Coulomb active-set correction, at most this many re-solves")
     ap.add_argument("--geometry", choices=["baseline", "own"], default="baseline",
                     help="dynamic method: force changes on the baseline geometry (default), "
                          "or stress after minus before, each with its own geometry")
@@ -156,7 +161,8 @@ def main(argv=None):
             kw = {} if a.depth is None else {"depth_min": a.depth[0], "depth_max": a.depth[1]}
             loads = choose_load_grains(ds, a.loads, int(ds.attrs["seed"]),
                                        surface_tol=a.surface_tol, **kw)
-            for r in crosscheck(ds, loads, a.thetas, a.F0, a.per_load, a.half, a.ramp, a.geometry):
+            for r in crosscheck(ds, loads, a.thetas, a.F0, a.per_load, a.half, a.ramp, a.geometry,
+                                 a.slip_iterations):
                 print(r, flush=True)
 
 

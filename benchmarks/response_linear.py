@@ -1,7 +1,11 @@
 """Time of the linear response per load: assembly + factorization (once per layer), the
 solves, and the bottom profiles.
 
-    python benchmarks/response_linear.py [LAYER.nc]     (or INCLINE_BENCH_LAYER=LAYER.nc)
+    python benchmarks/response_linear.py [LAYER.nc [K]]   (or INCLINE_BENCH_LAYER=LAYER.nc)
+
+With K > 0 (a layer file only), also the dynamic relaxation of the first K of the same loads
+(3 angles each, timed once: it is seconds per load), and the ratio dynamic / linear per load
+(the issue's figure of merit: at least 100 at N = 3600).
 
 Without a layer file, a synthetic jittered triangular lattice of about 3600 discs
 (125 x 29 rows, substrate included; forces not balanced, which does not change the cost).
@@ -48,6 +52,14 @@ def main(argv):
     print(f"factorization_s\t{t_fact:.4f}\t(assembly + splu, once per layer)")
     print(f"solve_per_load_s\t{t_solve:.5f}\t({len(THETAS)} thetas, with refinement and contact forces)")
     print(f"respond_per_load_s\t{t_all:.4f}\t(whole respond(), factorization and profiles included, / loads)")
+    k = int(argv[2]) if len(argv) > 2 and path else 0
+    if k > 0:
+        t0 = time.perf_counter()
+        respond(ds, THETAS, load_grains=loads[:k], method="dynamic")
+        t_dyn = (time.perf_counter() - t0) / k
+        print(f"dynamic_per_load_s\t{t_dyn:.3f}\t({k} loads, {len(THETAS)} thetas, baseline relaxation included, / loads)")
+        print(f"ratio_dynamic_over_linear_respond\t{t_dyn / t_all:.0f}")
+        print(f"ratio_dynamic_over_linear_solve\t{t_dyn / t_solve:.0f}")
 
 
 if __name__ == "__main__":
