@@ -47,7 +47,9 @@ scales:
     coarse_graining_w: 4.0
     alpha_c:
       preps: [GG, RL, AV]
-      alphas: [14, 16, 18, 20, 22]
+      # brackets the measured transitions at N = 300 (RL 18.25, AV 18.2, GG 27.0 deg,
+      # docs/prepare.md); one list serves the three preparations
+      alphas: [14, 16, 18, 20, 24, 26, 28]
       seeds: [0, 1, 2]
       n_grains: 300
       aspect: 0.1667
@@ -70,7 +72,9 @@ scales:
     coarse_graining_w: 6.0
     alpha_c:
       preps: [GG, RL, AV]
-      alphas: [18, 18.5, 19, 19.5, 20, 20.5, 21, 21.5, 22, 23]
+      # brackets the measured transitions at N = 900 (RL 16.75, AV 16.5, GG 24.5 deg,
+      # docs/prepare.md), not the paper's 20.8; one list serves the three preparations
+      alphas: [15, 15.5, 16, 16.5, 17, 17.5, 18, 22, 23, 24, 25, 26]
       seeds: [0, 1, 2, 3, 4, 5]
       n_grains: 900
       aspect: 0.1667

@@ -290,7 +290,9 @@ def test_config_and_set_resources_override(wf):
     want = R.predict(FITTED, scale_params("paper"))
     prep = [j for j in jobs if j["rule"] == "prepare"]
     scan = [j for j in jobs if j["rule"] == "prepare_scan"]
-    assert len(prep) == 330 and len(scan) == 180
+    sp = scale_params("paper")["alpha_c"]
+    assert len(prep) == 330
+    assert len(scan) == len(sp["preps"]) * len(sp["alphas"]) * len(sp["seeds"]) == 216
     for j in prep:  # the runtime given, the derived memory
         assert j["resources"]["runtime"] == "123"
         assert int(j["resources"]["mem_mb"]) == want["prepare"][j["wildcards"]["prep"]]["mem_mb"]
