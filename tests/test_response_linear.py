@@ -180,3 +180,23 @@ def test_coulomb_correction_respects_the_cone():
     dF = ch["dfn"][0, 0][:, None] * n + ch["dft"][0, 0][:, None] * t
     a = np.deg2rad(th)
     np.testing.assert_allclose(dF.sum(0), -0.8 * np.array([np.sin(a), -np.cos(a)]), atol=1e-10)
+
+
+def test_many_quasi_sliding_contacts_are_flagged(caplog):
+    """The linear method records the fraction of contacts it treats as sliding and warns
+    above QUASI_SLIDING_WARN (where it was measured to depart from the DEM)."""
+    import logging
+    from incline.config import QUASI_SLIDING_EPS
+    from incline.response.api import QUASI_SLIDING_WARN, respond
+    from incline.response.loads import choose_load_grains
+    from incline.response.synthetic import jittered_packing
+    for frac, warned in ((0.0, False), (0.1, True)):
+        ds = jittered_packing(20, 8, seed=1, frac_sliding=frac)
+        caplog.clear()
+        with caplog.at_level(logging.WARNING, logger="incline.response.api"):
+            out = respond(ds, [0.0], load_grains=choose_load_grains(ds, 1, 0))
+        got = out.attrs["quasi_sliding_fraction"]
+        mob = np.abs(ds.ft.values) / (ds.attrs["mu"] * ds.fn.values)
+        assert got == pytest.approx(float(np.mean(mob >= 1 - QUASI_SLIDING_EPS)))
+        assert (got > QUASI_SLIDING_WARN) == warned
+        assert any("method='dynamic'" in r.getMessage() for r in caplog.records) == warned

@@ -25,6 +25,7 @@ and optionally ``diagnostics``, a mapping of numbers (``n_opened``, ``n_closed``
 from __future__ import annotations
 
 import importlib
+import logging
 
 import numpy as np
 
@@ -35,6 +36,13 @@ from .linear import REGULARISATION, LinearResponse
 from .loads import DEFAULT_N_LOADS, LOAD_DEPTH_MAX, LOAD_DEPTH_MIN, choose_load_grains
 from .profiles import (STRIP_B, T_OVER_H, bottom_strip, per_load_dataset, period_integrals,
                        profile_points, strip_profiles)
+
+log = logging.getLogger(__name__)
+
+QUASI_SLIDING_WARN = 0.01
+"""Fraction of quasi-sliding contacts above which the linear method warns. Measured
+(N = 900, docs/response.md): the layers on which it agrees with the DEM have 0-0.11 %; the
+GG layer near alpha_c on which it does not, 4.4 %."""
 
 METHODS = ("linear", "dynamic")
 DYNAMIC_COUNTS = ("n_opened", "n_closed", "n_slid", "steps", "static")
@@ -85,9 +93,17 @@ def _linear_forces(ds, loads, thetas, F0, eps, reg, slip_iterations=0):
             "n_would_open": ("contacts whose normal force the response would make negative", "1", opened),
             "n_would_slip": ("sticking contacts the response would push beyond Coulomb", "1", slip),
         })
+    frac = float(lr.sliding.sum()) / max(1, lr.sliding.size)
     extra = {"n_sliding": int(lr.sliding.sum()), "n_removed_grains": lr.n_removed,
              "regularisation": float(reg), "quasi_sliding_eps": float(eps),
-             "coulomb_correction": int(slip_iterations)}
+             "coulomb_correction": int(slip_iterations), "quasi_sliding_fraction": frac}
+    if frac > QUASI_SLIDING_WARN:
+        log.warning(
+            "%s layer at alpha %s: %.1f %% of its contacts are within eps = %g of the Coulomb "
+            "cone (more than %.0f %%); the linear response departs from the DEM relaxation on "
+            "such layers (GG near alpha_c: 16-30 %% on the mean profiles, docs/response.md); "
+            "consider method='dynamic'", ds.attrs.get("prep", "?"), ds.attrs.get("alpha", "?"),
+            100 * frac, eps, 100 * QUASI_SLIDING_WARN)
     return fx, fy, ch, info, extra
 
 
