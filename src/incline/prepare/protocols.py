@@ -487,6 +487,10 @@ class _GrainStore:
                 self.springs[(min(ga, gb), max(ga, gb))] = float(v)
 
 
+_GG_COUNTERS = ("drop_regions", "drop_unsettled", "global_relaxations", "global_steps",
+                "global_wall")
+
+
 def _relax_whole(store, model, cfg, crit, L):
     """Whole deposit relaxed under the drops' damping and criterion (``gg_global_rows``):
     returns (simulated time, steps, wall seconds)."""
@@ -507,8 +511,7 @@ def prepare_gg(cfg: PrepareConfig, rng, ckpt=None):
     store = _GrainStore(xs, ys, rs, ms, cfg.n_grains)
     model = cfg.model()
     drop_crit = StaticCriterion(cfg.gg_force_tol, 1e-6, cfg.gg_hold_time, check_every=10)
-    stats = {"drop_steps": [], "drop_regions": 0, "drop_unsettled": 0,
-             "global_relaxations": 0, "global_steps": 0, "global_wall": 0.0}
+    stats = {"drop_steps": [], **{k: 0 for k in _GG_COUNTERS}}
     drops = []
     last = _time.monotonic()
     t_sim = 0.0
@@ -519,9 +522,7 @@ def prepare_gg(cfg: PrepareConfig, rng, ckpt=None):
         arr, saved = got
         store.restore(arr)
         drops = [tuple(p) for p in arr["drops"]]
-        stats = {"drop_steps": list(arr["drop_steps"]), "drop_regions": saved["drop_regions"],
-                 "drop_unsettled": saved["drop_unsettled"],
-                 **{k: saved.get(k, 0) for k in ("global_relaxations", "global_steps", "global_wall")}}
+        stats = {"drop_steps": list(arr["drop_steps"]), **{k: saved[k] for k in _GG_COUNTERS}}
         t_sim, k_start = saved["t_sim"], saved["k"] + 1
     for k in range(k_start, cfg.n_grains):
         rn = 0.5 * d[k]
@@ -583,9 +584,7 @@ def prepare_gg(cfg: PrepareConfig, rng, ckpt=None):
             arr = store.to_arrays()
             arr.update(drops=np.asarray(drops), drop_steps=np.asarray(stats["drop_steps"], np.int64))
             ckpt.save_arrays("gg_drops", arr, {"k": k, "t_sim": t_sim,
-                                               **{q: stats[q] for q in (
-                                                   "drop_regions", "drop_unsettled", "global_relaxations",
-                                                   "global_steps", "global_wall")}})
+                                               **{q: stats[q] for q in _GG_COUNTERS}})
         if _time.monotonic() - last > 5.0:
             log.info("GG: %d / %d grains dropped, simulated time %.1f", k + 1, cfg.n_grains, t_sim)
             last = _time.monotonic()

@@ -107,37 +107,48 @@ def _linear_forces(ds, loads, thetas, F0, eps, reg, slip_iterations=0):
     return fx, fy, ch, info, extra
 
 
+def _field(state, k):
+    """Array ``k`` of a relaxed state (a mapping of arrays or a Layer-like Dataset)."""
+    v = state[k]
+    return np.asarray(v.values if hasattr(v, "values") else v)
+
+
 def _state_contacts(state, ys, L):
-    get = (lambda k: np.asarray(state[k].values if hasattr(state[k], "values") else state[k]))
-    c = Contacts.from_arrays(get("x"), get("y"), get("contact_i"), get("contact_j"), L, ys)
-    fx, fy = force_vectors(get("nx"), get("ny"), get("fn"), get("ft"))
+    c = Contacts.from_arrays(_field(state, "x"), _field(state, "y"), _field(state, "contact_i"),
+                             _field(state, "contact_j"), L, ys)
+    fx, fy = force_vectors(_field(state, "nx"), _field(state, "ny"), _field(state, "fn"),
+                           _field(state, "ft"))
     return c, tn_components(fx, fy)
 
 
 def _pair_forces(state):
-    """{(lo, hi): (fx, fy)} force of grain lo on grain hi, simulation frame, of a state."""
-    get = (lambda k: np.asarray(state[k].values if hasattr(state[k], "values") else state[k]))
-    i, j = get("contact_i").astype(np.int64), get("contact_j").astype(np.int64)
-    fx, fy = force_vectors(get("nx"), get("ny"), get("fn"), get("ft"))
+    """Contacts of a state keyed ``lo * n + hi`` (sorted), with the force of grain lo on
+    grain hi, simulation frame: (keys, fx, fy)."""
+    i = _field(state, "contact_i").astype(np.int64)
+    j = _field(state, "contact_j").astype(np.int64)
+    fx, fy = force_vectors(_field(state, "nx"), _field(state, "ny"), _field(state, "fn"),
+                           _field(state, "ft"))
     sgn = np.where(i < j, 1.0, -1.0)
-    lo, hi = np.minimum(i, j), np.maximum(i, j)
-    return {(a, b): (u, v) for a, b, u, v in zip(lo.tolist(), hi.tolist(), (sgn * fx).tolist(),
-                                                  (sgn * fy).tolist())}
+    key = np.minimum(i, j) * _field(state, "x").size + np.maximum(i, j)
+    o = np.argsort(key, kind="stable")
+    return key[o], (sgn * fx)[o], (sgn * fy)[o]
 
 
-def _force_difference(base_state, state, ys, L):
+def _force_difference(base_state, state, ys, L, base_pairs=None):
     """Change of every contact force from ``base_state`` to ``state`` (a contact absent
     from one counts as zero force there), on the geometry of ``base_state``: the union of
-    the two states' contacts, with the baseline positions. Returns (Contacts, (d_t, d_n))."""
-    get = (lambda st, k: np.asarray(st[k].values if hasattr(st[k], "values") else st[k]))
-    f0, f1 = _pair_forces(base_state), _pair_forces(state)
-    pairs = sorted(set(f0) | set(f1))
-    z = (0.0, 0.0)
-    dfx = np.array([f1.get(p, z)[0] - f0.get(p, z)[0] for p in pairs])
-    dfy = np.array([f1.get(p, z)[1] - f0.get(p, z)[1] for p in pairs])
-    ci = np.array([p[0] for p in pairs], np.int64)
-    cj = np.array([p[1] for p in pairs], np.int64)
-    c = Contacts.from_arrays(get(base_state, "x"), get(base_state, "y"), ci, cj, L, ys)
+    the two states' contacts, with the baseline positions. ``base_pairs``: the baseline's
+    :func:`_pair_forces`, when already known. Returns (Contacts, (d_t, d_n))."""
+    k0, fx0, fy0 = _pair_forces(base_state) if base_pairs is None else base_pairs
+    k1, fx1, fy1 = _pair_forces(state)
+    keys = np.union1d(k0, k1)
+    dfx = np.zeros(keys.size); dfy = np.zeros(keys.size)
+    a, b = np.searchsorted(keys, k1), np.searchsorted(keys, k0)
+    dfx[a] += fx1; dfy[a] += fy1
+    dfx[b] -= fx0; dfy[b] -= fy0
+    n = _field(base_state, "x").size
+    c = Contacts.from_arrays(_field(base_state, "x"), _field(base_state, "y"), keys // n,
+                             keys % n, L, ys)
     return c, tn_components(dfx, dfy)
 
 
@@ -159,10 +170,13 @@ def _dynamic_profiles(res, ds, contacts, base, t_load, t_over_h, h, strip, w, b,
     sums = np.empty((2, G, T))
     info = {k: np.full((G, T), -1, np.int64) for k in DYNAMIC_COUNTS}
     dn = strip["depth_n"]
+    own = geometry == "own"
+    base_pairs = None if own or base_state is None else _pair_forces(base_state)
     for g in range(G):
         pts = profile_points(t_load[g], t_over_h, h)
-        before = strip_profiles(base[0], *base[1], pts, dn, w=w, b=b)
-        sb = np.asarray(period_integrals(base[0], *base[1], t_load[g], dn, w=w, b=b))
+        if own:
+            before = strip_profiles(base[0], *base[1], pts, dn, w=w, b=b)
+            sb = np.asarray(period_integrals(base[0], *base[1], t_load[g], dn, w=w, b=b))
         for m in range(T):
             st = res[g][m]
             if "dfn" in st:
@@ -170,8 +184,8 @@ def _dynamic_profiles(res, ds, contacts, base, t_load, t_over_h, h, strip, w, b,
                                                         np.asarray(st["dfn"]), np.asarray(st["dft"])))
                 sigma[g, m] = strip_profiles(contacts, d_t, d_n, pts, dn, w=w, b=b)
                 sums[:, g, m] = period_integrals(contacts, d_t, d_n, t_load[g], dn, w=w, b=b)
-            elif geometry == "baseline":
-                c1, f1 = _force_difference(base_state, st, ys, L)
+            elif not own:
+                c1, f1 = _force_difference(base_state, st, ys, L, base_pairs)
                 sigma[g, m] = strip_profiles(c1, *f1, pts, dn, w=w, b=b)
                 sums[:, g, m] = period_integrals(c1, *f1, t_load[g], dn, w=w, b=b)
             else:
@@ -276,10 +290,7 @@ def respond(layer_ds, thetas=(0.0, -60.0, 60.0), n_loads=DEFAULT_N_LOADS, *, met
                                           strip["depth_n"], w=w, b=strip_b)
     else:
         mod = _dynamic_module()
-        ramp = dynamic_kwargs.get("ramp_time")
-        if ramp is not None and not (np.isfinite(ramp) and ramp >= 0):
-            raise ValueError(f"ramp_time = {ramp!r} is outside the allowed range [0, inf) "
-                             "(simulated time units)")
+        ramp = dynamic_kwargs.get("ramp_time")   # checked by the dynamic module
         if dynamic_baseline not in ("static", "relaxed"):
             raise ValueError(f"dynamic_baseline must be 'static' or 'relaxed', got {dynamic_baseline!r}")
         base = (contacts, (f_t0, f_n0))
