@@ -4,7 +4,7 @@ against the linear solve, on the same load grains (issue 5).
     python benchmarks/response_crosscheck.py N [--preps RL GG AV] [--alphas 0 RL=15 GG=24 AV=19]
         [--loads 6] [--seed 1] [--thetas 0 -60 60] [--F0 1] [--layers DIR] [--per-load]
         [--depth MIN MAX | --surface-tol S] [--ramp T] [--geometry baseline|own]
-        [--slip-iterations K]
+        [--slip-iterations K] [--method linear|incremental]
 
 ``--alphas``: a number applies to every preparation, ``PREP=ALPHA`` to that one only.
 Layers are prepared with ``incline.prepare`` (seed ``--seed``) and cached in ``--layers``
@@ -64,18 +64,22 @@ def layer(prep, alpha, N, seed, cache: Path):
 
 def figures(dyn, lin):
     """(per-load worst (3,), mean-profile (3,), per-load (G, 3)) for one theta:
-    max_t |dyn - lin| / peak_t |lin_nn|; arrays (load, component, t)."""
+    max_t |dyn - lin| / peak_t |lin_nn|; arrays (load, component, t). Loads whose profile
+    is NaN in either (the incremental path found no quasi-static branch to F0) are left
+    out of the worst and of the means; their per-load figure is NaN."""
     d, l = dyn, lin
-    per = np.abs(d - l).max(axis=-1) / np.abs(l[:, :1, :]).max(axis=-1)
-    dm, lm = d.mean(axis=0), l.mean(axis=0)
+    ok = np.isfinite(d).all(axis=(1, 2)) & np.isfinite(l).all(axis=(1, 2))
+    per = np.full((d.shape[0], d.shape[1]), np.nan)
+    per[ok] = np.abs(d[ok] - l[ok]).max(axis=-1) / np.abs(l[ok][:, :1, :]).max(axis=-1)
+    dm, lm = d[ok].mean(axis=0), l[ok].mean(axis=0)
     mean = np.abs(dm - lm).max(axis=-1) / np.abs(lm[0]).max()
-    return per.max(axis=0), mean, per
+    return per[ok].max(axis=0), mean, per
 
 
 def crosscheck(ds, loads, thetas, F0, per_load=False, half=False, ramp=None, geometry="baseline",
-               slip_iterations=0):
+               slip_iterations=0, method="linear"):
     t0 = time.perf_counter()
-    lin = respond(ds, thetas, load_grains=loads, method="linear", F0=F0,
+    lin = respond(ds, thetas, load_grains=loads, method=method, F0=F0,
                   slip_iterations=slip_iterations)
     t1 = time.perf_counter()
     dyn = respond(ds, thetas, load_grains=loads, method="dynamic", F0=F0, ramp_time=ramp,
@@ -91,10 +95,15 @@ def crosscheck(ds, loads, thetas, F0, per_load=False, half=False, ramp=None, geo
         tl, td = lin.sum_tn.values[:, m], dyn.sum_tn.values[:, m]
         cnt = {k: int(dyn[k].values[:, m].sum()) for k in ("n_opened", "n_closed", "n_slid")}
         notstatic = int((dyn["static"].values[:, m] == 0).sum())
-        ws = int((lin.n_would_slip.values[:, m] > 0).sum()); wo = int((lin.n_would_open.values[:, m] > 0).sum())
+        if "n_would_slip" in lin:
+            ws = int((lin.n_would_slip.values[:, m] > 0).sum())
+            wo = int((lin.n_would_open.values[:, m] > 0).sum())
+        else:    # incremental: loads with a contact that slid / opened on the path
+            ws = int((lin.n_slid.values[:, m] > 0).sum()); wo = int((lin.n_opened.values[:, m] > 0).sum())
         pct = lambda a: "/".join(f"{100 * v:.1f}" for v in a)
-        rng = lambda a: f"{a.min():.3f}..{a.max():.3f}"
-        rows.append(f"{name}\t{th:g}\t{len(loads)}\t{pct(worst)}\t{pct(mean)}\t{rng(sl)}\t{rng(sd)}\t"
+        rng = lambda a: f"{np.nanmin(a):.3f}..{np.nanmax(a):.3f}"
+        n_ok = int(np.isfinite(lin.sigma.values[:, m]).all(axis=(1, 2)).sum())
+        rows.append(f"{name}\t{th:g}\t{n_ok}\t{pct(worst)}\t{pct(mean)}\t{rng(sl)}\t{rng(sd)}\t"
                     f"{rng(tl)}\t{rng(td)}\t{cnt['n_opened']}/{cnt['n_closed']}/{cnt['n_slid']}\t"
                     f"{notstatic}\t{ws}/{wo}")
         if half:
@@ -105,8 +114,12 @@ def crosscheck(ds, loads, thetas, F0, per_load=False, half=False, ramp=None, geo
                 rows.append(f"#   load {int(grain)} depth {float(lin.load_depth.values[g]):.2f}: "
                             f"{pct(per[g])} %, dyn opened/closed/slid "
                             f"{int(dyn.n_opened.values[g, m])}/{int(dyn.n_closed.values[g, m])}/"
-                            f"{int(dyn.n_slid.values[g, m])}, lin would slip/open "
-                            f"{int(lin.n_would_slip.values[g, m])}/{int(lin.n_would_open.values[g, m])}")
+                            f"{int(dyn.n_slid.values[g, m])}, " + (
+                                f"lin would slip/open {int(lin.n_would_slip.values[g, m])}/"
+                                f"{int(lin.n_would_open.values[g, m])}" if "n_would_slip" in lin else
+                                f"path slid/opened {int(lin.n_slid.values[g, m])}/"
+                                f"{int(lin.n_opened.values[g, m])}, status "
+                                f"{int(lin.path_status.values[g, m])}"))
     depth = lin.load_depth.values
     rows.append(f"# load centres {depth.min():.2f}..{depth.max():.2f} <d> below the surface "
                 f"({depth.min() / float(ds.attrs['h']):.3f}..{depth.max() / float(ds.attrs['h']):.3f} h); "
@@ -140,6 +153,9 @@ def main(argv=None):
                          "RAMP_TIME; 0: applied at once)")
     ap.add_argument("--slip-iterations", type=int, default=0,
                     help="linear method: Coulomb active-set correction, at most this many re-solves")
+    ap.add_argument("--method", choices=["linear", "incremental"], default="linear",
+                    help="the solve compared with the DEM: the linear response (default) or the "
+                         "incremental Coulomb path (incline.response.incremental)")
     ap.add_argument("--geometry", choices=["baseline", "own"], default="baseline",
                     help="dynamic method: force changes on the baseline geometry (default), "
                          "or stress after minus before, each with its own geometry")
@@ -162,7 +178,7 @@ def main(argv=None):
             loads = choose_load_grains(ds, a.loads, int(ds.attrs["seed"]),
                                        surface_tol=a.surface_tol, **kw)
             for r in crosscheck(ds, loads, a.thetas, a.F0, a.per_load, a.half, a.ramp, a.geometry,
-                                 a.slip_iterations):
+                                 a.slip_iterations, a.method):
                 print(r, flush=True)
 
 

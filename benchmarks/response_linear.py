@@ -5,7 +5,8 @@ solves, and the bottom profiles.
 
 With K > 0 (a layer file only), also the dynamic relaxation of the first K of the same loads
 (3 angles each, timed once: it is seconds per load), and the ratio dynamic / linear per load
-(the issue's figure of merit: at least 100 at N = 3600).
+(the issue's figure of merit: at least 100 at N = 3600). The incremental Coulomb path
+(``method="incremental"``) is timed once on all the loads, with its ratio to the linear one.
 
 Without a layer file, a synthetic jittered triangular lattice of about 3600 discs
 (125 x 29 rows, substrate included; forces not balanced, which does not change the cost).
@@ -52,6 +53,13 @@ def main(argv):
     print(f"factorization_s\t{t_fact:.4f}\t(assembly + splu, once per layer)")
     print(f"solve_per_load_s\t{t_solve:.5f}\t({len(THETAS)} thetas, with refinement and contact forces)")
     print(f"respond_per_load_s\t{t_all:.4f}\t(whole respond(), factorization and profiles included, / loads)")
+    t0 = time.perf_counter()
+    inc = respond(ds, THETAS, load_grains=loads, method="incremental")
+    t_inc = (time.perf_counter() - t0) / loads.size
+    print(f"incremental_per_load_s\t{t_inc:.4f}\t(whole respond(method='incremental'), timed once, "
+          f"/ loads; {int(inc.path_events.values.sum())} contact events, "
+          f"{int((inc.path_status.values != 0).sum())} (load, theta) without a quasi-static path)")
+    print(f"ratio_incremental_over_linear_respond\t{t_inc / t_all:.1f}")
     k = int(argv[2]) if len(argv) > 2 and path else 0
     if k > 0:
         t0 = time.perf_counter()
@@ -60,6 +68,7 @@ def main(argv):
         print(f"dynamic_per_load_s\t{t_dyn:.3f}\t({k} loads, {len(THETAS)} thetas, baseline relaxation included, / loads)")
         print(f"ratio_dynamic_over_linear_respond\t{t_dyn / t_all:.0f}")
         print(f"ratio_dynamic_over_linear_solve\t{t_dyn / t_solve:.0f}")
+        print(f"ratio_dynamic_over_incremental\t{t_dyn / t_inc:.0f}")
 
 
 if __name__ == "__main__":

@@ -233,6 +233,11 @@ def test_paper_scale_requests():
     # batches of one load: the request shrinks with the batch
     one = R.predict(FITTED, scale_params("paper", method="dynamic", load_batch=1))["respond"]
     assert one["seconds"] < dyn["seconds"] / 10
+    # the incremental path: its per-grain cost on top of the linear model
+    inc = R.predict(FITTED, scale_params("paper", method="incremental"))["respond"]
+    extra = R.INCREMENTAL_S_PER_GRAIN_LOAD * 3600 * 13 * 5
+    assert inc["seconds"] == pytest.approx(got["respond"]["seconds"] + extra, abs=0.1)  # rounded
+    assert got["respond"]["seconds"] < inc["seconds"] < dyn["seconds"] / 10
 
 
 # ------------------------------------------------------------------ through the workflow

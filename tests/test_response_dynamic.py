@@ -139,3 +139,21 @@ def test_dynamic_sum_rules(dynamic):
     np.testing.assert_allclose(dynamic.sum_nn.values, np.broadcast_to(np.cos(th), (6, 2)), atol=0.01)
     np.testing.assert_allclose(dynamic.sum_tn.values, np.broadcast_to(np.sin(th), (6, 2)), atol=0.01)
     assert (dynamic.static.values == 1).all() and (dynamic.n_slid.values >= 0).all()
+
+
+def test_incremental_path_is_the_quasi_static_dem_response(layer):
+    """The incremental Coulomb path (incline.response.incremental) is the DEM relaxation
+    under a slowly ramped load, load by load, at F0 = 1 where contacts slide. Measured on
+    this layer (6 loads, theta 0 / 60): per load at most 0.07 / 0.25 % of the sigma_nn peak
+    from the DEM ramped over 50 time units (1-3 contacts slide per load), where the linear
+    solve is 1.0 / 7.1 % off; from the DEM with the load applied at once, 1.1 / 3.2 %, the
+    size of the DEM's own at-once vs ramped gap (1.0 / 2.9 %: dynamic overshoot)."""
+    kw = dict(thetas=THETAS, n_loads=6, seed=0)
+    inc = respond(layer, method="incremental", **kw)
+    ramped = respond(layer, method="dynamic", ramp_time=50.0, **kw)
+    lin = respond(layer, method="linear", **kw)
+    assert (inc.path_status.values == 0).all() and (inc.path_lam.values == 1.0).all()
+    assert inc.n_slid.values.sum() >= 6                     # the path is not the linear one
+    r = ramped.sigma.values
+    assert _rel(inc.sigma.values, r, r).max() < 0.01
+    assert _rel(lin.sigma.values, r, r).max() > 0.05

@@ -253,3 +253,32 @@ def test_load_batches_of_one_layer_count_as_one_layer(packing):
     np.testing.assert_allclose(p.sigma.values, reduce_profiles([whole]).sigma.values, rtol=1e-13)
     with pytest.raises(ValueError, match="two response files"):
         reduce_profiles([a, a])
+
+
+def test_incremental_response_keeps_the_sum_rules_and_its_diagnostics(packing):
+    r = respond(packing, [0.0, 60.0], 3, seed=1, method="incremental", F0=5.0)
+    th = np.deg2rad(r.theta.values)
+    ok = r.path_status.values == 0
+    assert ok.any() and r.attrs["method"] == "incremental"
+    np.testing.assert_allclose(r.sum_nn.values[ok], np.broadcast_to(np.cos(th), ok.shape)[ok], atol=1e-8)
+    np.testing.assert_allclose(r.sum_tn.values[ok], np.broadcast_to(np.sin(th), ok.shape)[ok], atol=1e-8)
+    assert np.isnan(r.sigma.values[~ok]).all() and np.isfinite(r.sigma.values[ok]).all()
+    for k in ("path_lam", "path_events", "n_slid", "n_opened", "n_closed", "u_max"):
+        assert r[k].dims == ("load", "theta")
+    assert (r.path_lam.values[ok] == 1.0).all()
+
+
+def test_loads_without_a_finite_profile_are_left_out_per_theta(packing):
+    r = respond(packing, [0.0, 60.0], 4, seed=1)
+    full = reduce_profiles([r])
+    cut = r.copy(deep=True)
+    cut["sigma"].values[1, 1] = np.nan                     # one load at theta = 60
+    p = reduce_profiles([cut])
+    assert p.n_loads_used.values.tolist() == [4, 3] and p.attrs["n_loads_excluded"] == 1
+    assert (full.n_loads_used.values == 4).all() and full.attrs["n_loads_excluded"] == 0
+    np.testing.assert_array_equal(p.sigma.values[0], full.sigma.values[0])
+    keep = [0, 2, 3]
+    np.testing.assert_allclose(p.sigma.values[1], r.sigma.values[keep, 1].mean(axis=0), rtol=1e-12)
+    np.testing.assert_allclose(p.sigma_std.values[1], r.sigma.values[keep, 1].std(axis=0, ddof=1),
+                               rtol=1e-12)
+    np.testing.assert_allclose(p.sigma_sem.values[1], p.sigma_std.values[1] / np.sqrt(3), rtol=1e-12)

@@ -29,8 +29,9 @@ The models (N in thousands of grains, ``n`` = N / 1000):
     largest peak measured (an envelope).
 ``respond``
     ``t = a + b * n * loads * thetas`` (loads of one job = the batch), linear method; the
-    dynamic relaxation has not been benchmarked by the workflow: its coefficient
-    (:data:`DYNAMIC_S_PER_GRAIN_LOAD`) is the measurement of docs/response.md.
+    dynamic relaxation and the incremental path have not been benchmarked by the workflow:
+    their coefficients (:data:`DYNAMIC_S_PER_GRAIN_LOAD`, :data:`INCREMENTAL_S_PER_GRAIN_LOAD`,
+    added per grain and (load, theta)) are the measurements of docs/response.md.
     ``mem = m0 + m1 * n``.
 ``micro``
     ``t = a + b * n``, ``mem = m0 + m1 * n``.
@@ -71,6 +72,10 @@ SAFETY = {
 #: the dynamic response (DEM relaxation) per grain and per (load, theta), seconds:
 #: 14.8 s per (load, theta) at N = 3600 (docs/response.md, "Speed"); no workflow benchmark
 DYNAMIC_S_PER_GRAIN_LOAD = 14.8 / 3600
+#: the incremental Coulomb path per grain and per (load, theta), seconds, on top of the
+#: linear model: 5.8 s for 45 (load, theta) on the N = 900 GG layer near alpha_c (the
+#: costliest measured: 20-80 contact events per load), docs/response.md; no workflow benchmark
+INCREMENTAL_S_PER_GRAIN_LOAD = 5.8 / 45 / 972
 
 P_GRID = np.round(np.arange(0.70, 1.801, 0.01), 2)
 
@@ -401,8 +406,9 @@ def predict(fitted, P):
                     model_seconds(model, j), 1), "T": round(T, 1)}
             continue
         seconds = model_seconds(model, job)
-        if rule == "respond" and job["method"] == "dynamic":
-            seconds += dynamic * job["N"] * job["loads"] * job["thetas"]
+        if rule == "respond" and job["method"] in ("dynamic", "incremental"):
+            per = dynamic if job["method"] == "dynamic" else INCREMENTAL_S_PER_GRAIN_LOAD
+            seconds += per * job["N"] * job["loads"] * job["thetas"]
         minutes, mem = request(seconds, model_mb(model, job), rule, safety)
         out[rule] = {"runtime": minutes, "mem_mb": mem, "seconds": round(seconds, 1)}
     return out

@@ -100,10 +100,14 @@ $defs:
         minimum: 1
         default: null
       method:
-        description: response method, linear solve or dynamic relaxation
+        description: >
+          response method: incremental (default: the quasi-static Coulomb path to F0, the
+          DEM's slowly loaded response, also near alpha_c), linear (one solve: the
+          infinitesimal-load response, linear in F0), or dynamic (the DEM relaxation, load
+          applied at once, the paper's method; about 60 times the incremental's cost)
         type: string
-        enum: [linear, dynamic]
-        default: linear
+        enum: [linear, incremental, dynamic]
+        default: incremental
       thetas:
         description: overload angles theta from +n, degrees, in [-90, 90]
         type: array

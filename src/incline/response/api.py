@@ -44,7 +44,7 @@ QUASI_SLIDING_WARN = 0.01
 (N = 900, docs/response.md): the layers on which it agrees with the DEM have 0-0.11 %; the
 GG layer near alpha_c on which it does not, 4.4 %."""
 
-METHODS = ("linear", "dynamic")
+METHODS = ("linear", "incremental", "dynamic")
 DYNAMIC_COUNTS = ("n_opened", "n_closed", "n_slid", "steps", "static")
 
 
@@ -70,15 +70,32 @@ def _with_frame(ds):
     return ds
 
 
-def _linear_forces(ds, loads, thetas, F0, eps, reg, slip_iterations=0):
-    lr = LinearResponse(ds, eps=eps, reg=reg)
-    ch, res, it = lr.point_loads(loads, thetas, F0, slip_iterations=slip_iterations)
-    fx, fy = force_vectors(ds["nx"].values, ds["ny"].values, ch["dfn"], ch["dft"])
+def _linear_forces(ds, loads, thetas, F0, eps, reg, slip_iterations=0, incremental=False):
+    from .incremental import NEAR_GAP
+    lr = LinearResponse(ds, eps=eps, reg=reg, near_gap=NEAR_GAP if incremental else 0.0)
+    ch, res, it = lr.point_loads(loads, thetas, F0, slip_iterations=slip_iterations,
+                                 incremental=incremental)
+    fx, fy = force_vectors(lr.nx, lr.ny, ch["dfn"], ch["dft"])
     info = {
         "residual": ("relative residual |K u - F| / |F| of the linear solve", "1", res),
-        "n_sliding": ("contacts treated as sliding", "1", it["n_sliding"]),
+        "n_sliding": ("contacts treated as sliding (incremental: at the end)", "1",
+                      it["n_sliding_end"] if incremental else it["n_sliding"]),
     }
-    if slip_iterations > 0:
+    if incremental:
+        info.update({
+            "path_status": ("0: the path reached F0; 1: out of events; 2: no quasi-static "
+                            "branch beyond path_lam (a mechanism, or the load stalled): such a "
+                            "load's profiles are NaN and left out of the ensemble", "1",
+                            it["status"]),
+            "path_lam": ("fraction of F0 the quasi-static path reached", "1", it["lam"]),
+            "path_events": ("contact state changes along the path", "1", it["events"]),
+            "n_slid": ("contacts sticking before that slid on the path", "1", it["n_slid"]),
+            "n_opened": ("contacts opened on the path", "1", it["n_opened"]),
+            "n_closed": ("contacts closed on the path (opened ones again, or pairs apart by "
+                         "less than near_gap in the static layer)", "1", it["n_closed"]),
+            "u_max": ("largest displacement of a grain on the path", "<d>", it["u_max"]),
+        })
+    elif slip_iterations > 0:
         info.update({
             "coulomb_iterations": ("re-solves of the Coulomb (active-set) correction", "1", it["iterations"]),
             "coulomb_status": ("0: classification converged; 1: out of iterations; 2: stopped "
@@ -104,7 +121,10 @@ def _linear_forces(ds, loads, thetas, F0, eps, reg, slip_iterations=0):
             "such layers (GG near alpha_c: 16-30 %% on the mean profiles, docs/response.md); "
             "consider method='dynamic'", ds.attrs.get("prep", "?"), ds.attrs.get("alpha", "?"),
             100 * frac, eps, 100 * QUASI_SLIDING_WARN)
-    return fx, fy, ch, info, extra
+    if incremental:
+        extra["near_gap"] = float(NEAR_GAP)
+        extra["n_near_pairs"] = int(lr.ci.size - lr.n_static)
+    return fx, fy, ch, info, extra, lr
 
 
 def _field(state, k):
@@ -279,8 +299,12 @@ def respond(layer_ds, thetas=(0.0, -60.0, 60.0), n_loads=DEFAULT_N_LOADS, *, met
     t_load = np.mod(ds["x"].values[loads], L)
     sigma = np.empty((G, T, 3, np.size(t_over_h)))
     sums = np.empty((2, G, T))
-    if method == "linear":
-        fx, fy, ch, info, extra = _linear_forces(ds, loads, thetas, F0, eps, reg, slip_iterations)
+    if method in ("linear", "incremental"):
+        fx, fy, ch, info, extra, lr = _linear_forces(ds, loads, thetas, F0, eps, reg,
+                                                     slip_iterations,
+                                                     incremental=method == "incremental")
+        if lr.ci.size > lr.n_static:      # the near pairs the incremental path may close
+            contacts = Contacts.from_arrays(ds["x"].values, ds["y"].values, lr.ci, lr.cj, L, ys)
         d_t, d_n = tn_components(fx, fy)
         for g in range(G):
             pts = profile_points(t_load[g], t_over_h, h)
@@ -288,6 +312,14 @@ def respond(layer_ds, thetas=(0.0, -60.0, 60.0), n_loads=DEFAULT_N_LOADS, *, met
                                       w=w, b=strip_b)
             sums[:, g] = period_integrals(contacts, d_t[g], d_n[g], t_load[g],
                                           strip["depth_n"], w=w, b=strip_b)
+        if method == "incremental":
+            bad = info["path_status"][2] != 0
+            sigma[bad] = np.nan
+            sums[:, bad] = np.nan
+            if bad.any():
+                log.warning("%d of %d (load, theta) pairs have no quasi-static path to F0 = %g "
+                            "(the layer would rearrange there); they are left out", bad.sum(),
+                            bad.size, F0)
     else:
         mod = _dynamic_module()
         ramp = dynamic_kwargs.get("ramp_time")   # checked by the dynamic module
@@ -345,7 +377,7 @@ def response_forces(layer_ds, load_grain, theta, *, F0=DEFAULT_F0, eps=QUASI_SLI
                     reg=REGULARISATION):
     """(f_t, f_n) per contact of the linear response to one load (for pictures)."""
     ds = _with_frame(layer_ds)
-    fx, fy, _, _, _ = _linear_forces(ds, [int(load_grain)], [float(theta)], F0, eps, reg)
+    fx, fy, _, _, _, _ = _linear_forces(ds, [int(load_grain)], [float(theta)], F0, eps, reg)
     return tn_components(fx[0, 0], fy[0, 0])
 
 

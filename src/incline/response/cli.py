@@ -50,7 +50,11 @@ def register(sub):
     p.add_argument("--surface-tol", type=float, default=None,
                    help="load grains in the top layer instead: top within this of the highest "
                         "top of their bin, <d> (the former rule; e.g. 0.5)")
-    p.add_argument("--method", choices=["linear", "dynamic"], default="linear")
+    p.add_argument("--method", choices=["linear", "incremental", "dynamic"], default="linear",
+                   help="linear: one solve, the infinitesimal-load response; incremental: the "
+                        "quasi-static Coulomb path to F0 (contacts reach the cone, stick "
+                        "again, open), the DEM's slowly loaded response; dynamic: the DEM "
+                        "relaxation with the load applied at once (the paper's method)")
     p.add_argument("--seed", type=int, default=None, help="seed of the load choice (default: the layer's)")
     p.add_argument("--w", type=float, default=COARSE_GRAINING_W,
                    help=f"coarse-graining length, <d> (Gaussian exp(-r^2/w^2); default {COARSE_GRAINING_W})")

@@ -71,7 +71,8 @@ class LinearResponse:
     ``sliding`` (contact mask), ``n_removed`` (mobile grains without load path), ``reg``.
     """
 
-    def __init__(self, ds, *, eps=QUASI_SLIDING_EPS, reg=REGULARISATION, refine=REFINE_STEPS):
+    def __init__(self, ds, *, eps=QUASI_SLIDING_EPS, reg=REGULARISATION, refine=REFINE_STEPS,
+                 near_gap=0.0):
         self.x = ds["x"].values.astype(float)
         self.y = ds["y"].values.astype(float)
         self.R = ds["radius"].values.astype(float)
@@ -86,6 +87,11 @@ class LinearResponse:
         self.mu = float(ds.attrs["mu"]); self.L = float(ds.attrs["L"])
         self.reg = float(reg); self.refine = int(refine); self.eps = float(eps)
         N = self.x.size
+        self.n_static = self.ci.size
+        keep = load_path_grains(self.fixed, self.ci, self.cj)
+        self.overlap0 = np.zeros(self.n_static)
+        if near_gap > 0:
+            self._add_near_pairs(float(near_gap), keep)
         lx = self.x[self.cj] - self.x[self.ci]
         lx -= self.L * np.rint(lx / self.L)
         self.ell = np.hypot(lx, self.y[self.cj] - self.y[self.ci])
@@ -95,12 +101,42 @@ class LinearResponse:
         self.mobilisation = mob
         self.sliding = mob >= 1.0 - self.eps
         self.sign = np.sign(self.ft)
-        keep = load_path_grains(self.fixed, self.ci, self.cj)
         self.n_removed = int((~self.fixed & ~keep).sum())
         self.dof = np.full(N, -1, np.int64)
         self.dof[keep] = 3 * np.arange(keep.sum())
         self.ndof = 3 * int(keep.sum())
         self._assemble()
+
+    def _add_near_pairs(self, near_gap, keep):
+        """Append, as open contacts (no force, ``overlap0 = -gap``), the pairs of grains
+        not in contact whose surfaces are less than ``near_gap`` <d> apart (periodic along
+        x), between grains of the load path or the substrate, not both fixed."""
+        from scipy.spatial import cKDTree
+        x = np.mod(self.x, self.L); y = self.y - self.y.min()
+        box = [self.L, 4.0 * (y.max() + 1.0)]
+        tree = cKDTree(np.column_stack([x, y]), boxsize=box)
+        pairs = tree.query_pairs(2.0 * self.R.max() + near_gap, output_type="ndarray")
+        if pairs.size == 0:
+            return
+        i, j = pairs[:, 0].astype(np.int64), pairs[:, 1].astype(np.int64)
+        lx = self.x[j] - self.x[i]; lx -= self.L * np.rint(lx / self.L)
+        ly = self.y[j] - self.y[i]
+        d = np.hypot(lx, ly)
+        gap = d - self.R[i] - self.R[j]
+        ok_g = keep | self.fixed
+        ok = ((gap > 0) & (gap < near_gap) & ok_g[i] & ok_g[j] & ~(self.fixed[i] & self.fixed[j]))
+        n = self.x.size
+        have = set((np.minimum(self.ci, self.cj) * n + np.maximum(self.ci, self.cj)).tolist())
+        key = np.minimum(i, j) * n + np.maximum(i, j)
+        ok &= ~np.isin(key, np.fromiter(have, np.int64, len(have)))
+        i, j, lx, ly, d, gap = i[ok], j[ok], lx[ok], ly[ok], d[ok], gap[ok]
+        order = np.lexsort((j, i))
+        i, j, lx, ly, d, gap = (a[order] for a in (i, j, lx, ly, d, gap))
+        self.ci = np.concatenate([self.ci, i]); self.cj = np.concatenate([self.cj, j])
+        self.nx = np.concatenate([self.nx, lx / d]); self.ny = np.concatenate([self.ny, ly / d])
+        z = np.zeros(i.size)
+        self.fn = np.concatenate([self.fn, z]); self.ft = np.concatenate([self.ft, z])
+        self.overlap0 = np.concatenate([self.overlap0, -gap])
 
     # ---------------------------------------------------------------- assembly
     def _assemble(self):
@@ -119,20 +155,27 @@ class LinearResponse:
         self.K = self.stiffness(self.state0)
         self.lu = self.factorize(self.K)
 
-    def stiffness(self, state: "ContactState"):
-        """Sparse K (CSC, reduced dofs) for a contact state (module docstring)."""
+    def local_stiffness(self, idx, active, sliding, sign):
+        """6x6 stiffness blocks (len(idx), 6, 6) of contacts ``idx`` in the given states
+        (module docstring; zero for an open contact), over ``(u_i, phi_i, u_j, phi_j)``."""
         a_n, a_t, a_xi = self._a
-        on = state.active
-        ell = self.ell[on, None, None]
-        an, at, ax = a_n[on], a_t[on], a_xi[on]
+        an, at, ax = a_n[idx], a_t[idx], a_xi[idx]
+        ell = self.ell[idx, None, None]
         Kl = (self.kn * an[:, :, None] * an[:, None, :]
-              - (self.fn[on, None, None] / ell) * at[:, :, None] * at[:, None, :]
-              + (self.ft[on, None, None] / ell) * an[:, :, None] * at[:, None, :])
-        sl = state.sliding[on]
+              - (self.fn[idx, None, None] / ell) * at[:, :, None] * at[:, None, :]
+              + (self.ft[idx, None, None] / ell) * an[:, :, None] * at[:, None, :])
+        sl = sliding[idx]
         st = ~sl
         Kl[st] += self.kt * ax[st, :, None] * ax[st, None, :]
-        Kl[sl] += ((state.sign[on][sl] * self.mu * self.kn)[:, None, None]
+        Kl[sl] += ((sign[idx][sl] * self.mu * self.kn)[:, None, None]
                    * ax[sl, :, None] * an[sl, None, :])
+        Kl[~active[idx]] = 0.0
+        return Kl
+
+    def stiffness(self, state: "ContactState"):
+        """Sparse K (CSC, reduced dofs) for a contact state (module docstring)."""
+        on = np.flatnonzero(state.active)
+        Kl = self.local_stiffness(on, state.active, state.sliding, state.sign)
         loc = self._loc[on]
         rows = np.broadcast_to(loc[:, :, None], Kl.shape).ravel()
         cols = np.broadcast_to(loc[:, None, :], Kl.shape).ravel()
@@ -219,7 +262,7 @@ class LinearResponse:
         slip = ((~self.sliding) & (fn1 >= 0) & (np.abs(ft1) > self.mu * fn1 * (1 + 1e-12))).sum(axis=-1)
         return opened, slip
 
-    def point_loads(self, grains, thetas, F0, *, slip_iterations=0):
+    def point_loads(self, grains, thetas, F0, *, slip_iterations=0, incremental=False):
         """Response to ``F0 (sin theta, -cos theta)`` on each grain, each theta (degrees).
 
         ``slip_iterations = 0``: the linear response (one LU for all). ``> 0``: the
@@ -243,7 +286,22 @@ class LinearResponse:
             F[d[g] + 1, g * T:(g + 1) * T] = -F0 * np.cos(th)
         C = self.ci.size
         n0 = int(self.state0.sliding.sum())
-        if slip_iterations <= 0:
+        if incremental:
+            from .incremental import BaseSolver, initial_state, path_response
+            ch = {k: np.empty((G * T, C)) for k in ("dfn", "dft", "dfn_spring", "dft_spring")}
+            res = np.zeros(G * T)
+            keys = ("status", "events", "n_slid", "n_opened", "n_closed", "n_sliding_end",
+                    "unresolved")
+            info = {k: np.empty(G * T, np.int64) for k in keys}
+            info["lam"] = np.empty(G * T); info["u_max"] = np.empty(G * T)
+            solver = BaseSolver(self, *initial_state(self))
+            for k in range(G * T):
+                c1, i1 = path_response(self, F[:, k], solver=solver)
+                for key in ch:
+                    ch[key][k] = c1[key]
+                for key in info:
+                    info[key][k] = i1[key]
+        elif slip_iterations <= 0:
             u, res = self.solve(F)
             ch = self.contact_changes(u)
             info = {"iterations": np.zeros(G * T, np.int64), "status": np.zeros(G * T, np.int64),
@@ -315,7 +373,9 @@ class ContactState:
         """All contacts closed; quasi-sliding ones (mobilisation >= 1 - eps) on the cone,
         following fn (``dft = sign(ft) mu dfn``, no constant part)."""
         C = lr.ci.size
-        return cls(np.ones(C, bool), lr.sliding.copy(), lr.sign.copy(), np.zeros(C), np.zeros(C))
+        active = np.arange(C) < lr.n_static
+        return cls(active, lr.sliding & active, np.where(active, lr.sign, 0.0), np.zeros(C),
+                   np.zeros(C))
 
     @classmethod
     def from_trial(cls, lr: "LinearResponse", u) -> "ContactState":

@@ -128,13 +128,20 @@ def _check_same(dsets, names):
                                  "taken the same way")
 
 
+def ref_theta(dsets):
+    return np.asarray(dsets[0]["theta"].values)
+
+
 def reduce_profiles(dsets) -> xr.Dataset:
     """The **Profiles** dataset of CONVENTIONS.md from per-load datasets of many layers.
 
     Layers whose outcome is not ``static`` (or without loads) are left out and counted.
     ``sigma`` is the mean of ``sigma_ij h / F0`` over all loads of all static layers,
     ``sigma_std`` the sample standard deviation (ddof = 1) over the same loads,
-    ``sigma_sem`` = sigma_std / sqrt(n_loads). ``h`` is the mean thickness of the layers
+    ``sigma_sem`` = sigma_std / sqrt(n_loads_used). Loads whose profile at a theta is NaN
+    (method ``incremental``: no quasi-static path to F0 there) are left out at that theta:
+    ``n_loads_used`` (theta) counts the loads averaged, attribute ``n_loads_excluded`` the
+    (load, theta) pairs left out. ``h`` is the mean thickness of the layers
     (each layer is scaled by its own h), ``depth`` the mean of their depths (units of h),
     ``load_depth`` the mean depth of the load grains' centres below the surface (<d>) and
     ``load_depth_over_h`` the mean of that over each layer's h.
@@ -157,8 +164,19 @@ def reduce_profiles(dsets) -> xr.Dataset:
     _check_same(use, ["theta", "t", "component", "method", "w", "strip_b", "kernel", "prep", "alpha", "F0"])
     s = np.concatenate([d["sigma"].values for d in use], axis=0)
     nl = s.shape[0]
-    mean = s.mean(axis=0)
-    std = s.std(axis=0, ddof=1) if nl > 1 else np.full_like(mean, np.nan)
+    ok = np.isfinite(s).all(axis=(2, 3))                 # (load, theta)
+    n_used = ok.sum(axis=0)
+    if ok.all():
+        mean = s.mean(axis=0)
+        std = s.std(axis=0, ddof=1) if nl > 1 else np.full_like(mean, np.nan)
+    else:   # incremental loads with no quasi-static path to F0 (NaN profiles) left out
+        if (n_used == 0).any():
+            raise ValueError("no load with a finite profile at theta = "
+                             f"{ref_theta(use)[n_used == 0].tolist()}")
+        sm = np.where(ok[:, :, None, None], s, np.nan)
+        mean = np.nanmean(sm, axis=0)
+        std = (np.nanstd(sm, axis=0, ddof=1) if (n_used > 1).all()
+               else np.full_like(mean, np.nan))
     ids = {id(d) for d in use}
     per_layer = {kk: d for kk, d in zip(keys, dsets) if id(d) in ids}
     hs = np.array([d.attrs["h"] for d in per_layer.values()])
@@ -176,13 +194,16 @@ def reduce_profiles(dsets) -> xr.Dataset:
                         ancillary_variables="sigma_std sigma_sem")),
         "sigma_std": (("theta", "component", "t"), std,
                       attrs("1", "standard deviation over loads of sigma_ij h / F0 (ddof=1)")),
-        "sigma_sem": (("theta", "component", "t"), std / np.sqrt(nl),
+        "sigma_sem": (("theta", "component", "t"), std / np.sqrt(n_used)[:, None, None],
                       attrs("1", "standard error of the mean of sigma_ij h / F0")),
+        "n_loads_used": (("theta",), n_used.astype(np.int64),
+                         attrs("1", "loads averaged at each theta (all, but for incremental "
+                               "loads with no quasi-static path to F0)")),
     }, coords=coords)
     out.attrs.update({
         "h": float(hs.mean()), "h_min": float(hs.min()), "h_max": float(hs.max()),
         "depth": float(deps.mean()), "depth_min": float(deps.min()), "depth_max": float(deps.max()),
-        "n_loads": int(nl), "n_layers": len(used), "n_files": len(use), "n_layers_flowing": int(n_flow),
+        "n_loads": int(nl), "n_loads_excluded": int((~ok).sum()), "n_layers": len(used), "n_files": len(use), "n_layers_flowing": int(n_flow),
         "n_layers_without_loads": int(n_empty),
         "load_depth": float(ld.mean()), "load_depth_over_h": float(ldh.mean()),
         "layer_seeds": sorted({int(d.attrs.get("seed", -1)) for d in use}),

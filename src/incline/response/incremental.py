@@ -1,0 +1,316 @@
+"""Incremental (path-following) Coulomb response: the quasi-static elasto-frictional
+response of a static packing to a force that grows from 0 to F0.
+
+The linear method (:mod:`.linear`) fixes which contacts slide once and for all: it is the
+response to an infinitesimal load. On a layer with many contacts at or near the Coulomb
+cone (GG near alpha_c: 4.4 % within 1 % of it at N = 900), a load of F0 = 1 <m> g brings
+further contacts onto the cone, and makes some of those on it stick again; the response
+is then piecewise linear in the load. This module follows that path exactly, event to
+event, on the contact network of :class:`.linear.LinearResponse`:
+
+* state per contact: sticking, sliding with sense ``s`` (``ft = s mu fn``), or open
+  (``fn = ft = 0``); current spring forces ``fn``, ``ft`` (rotating contact frame);
+* in a state, the load rate ``F`` (the full force F0 per unit load parameter ``lam``) gives
+  the displacement rate ``u = K(state)^-1 F`` with the tangent stiffness of
+  :meth:`.linear.LinearResponse.stiffness` (sticking: tangential spring; sliding: the
+  tangential force follows the normal one on the cone; open: no contribution), and the
+  force rates ``dfn = -kn a_n.u``, ``dft = -kt a_xi.u`` (sticking) or ``s mu dfn``;
+* consistency at the current ``lam`` (no advance): a sliding contact whose elastic trial
+  rate ``-kt a_xi.u`` would take it inside the cone (``s dft_trial < mu dfn``) sticks; an
+  open contact whose overlap rate is positive at zero overlap closes (sticking). The state
+  is re-solved after each such change, the lowest-index inconsistent contact first (at most ``MAX_PIVOTS`` changes; then it goes on as is and
+  counts it);
+* events: the smallest fraction of the remaining load at which a sticking contact
+  reaches the cone (it slides from there, with the sense it reached), a contact's normal
+  force reaches zero (it opens), or an open contact's overlap returns to zero (it closes);
+  the state advances to it (forces updated linearly) and that contact changes state;
+* ends at ``lam = 1`` (status 0), or when a state is a mechanism: a displacement rate
+  moving a grain by more than ``U_MAX`` <d> per unit load, or a relative residual above
+  ``MAX_RESIDUAL`` (status 2: the layer would rearrange, no small-displacement
+  equilibrium exists on this branch, and the response up to there is returned), or after
+  ``max_events`` events (status 1).
+
+Pairs of grains not in contact whose surfaces are less than ``NEAR_GAP`` = ``U_MAX`` =
+0.05 <d> apart (the small-displacement range, against 0.002-0.01 <d> moved by F0 = 1) are
+added as open contacts (:class:`.linear.LinearResponse` with ``near_gap``), so that the path
+closes them where the load brings two grains together (the DEM closes 3-20 contacts per 15
+loads per angle at F0 = 1 on N = 900 layers). The geometric terms of the stiffness keep the
+static forces (the load changes them by about F0 / <fn> ~ 10 %, and those terms are
+O(fn / (kn <d>)) ~ 1e-3 of the springs). One sparse LU per layer; each state change is a
+low-rank (Woodbury) update of it (:class:`BaseSolver`).
+
+The contacts taken to be on the cone at the start are those with mobilisation at least
+``1 - slide_tol`` (default ``SLIDE_TOL = 1e-6``, the DEM's own sliding test to its
+round-off), not the linear method's quasi-sliding ``eps``: a contact at 0.99 has an
+elastic reserve of 1 % of mu fn, which this method spends before it slides.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+import scipy.linalg as sla
+
+from .linear import U_MAX, ContactState, LinearResponse
+
+SLIDE_TOL = 1e-6
+MAX_PIVOTS = 200      # state changes at one load before the state is taken as it is
+CONE_TOL = 1e-12      # |ft| >= mu fn (1 - CONE_TOL): on the cone
+MAX_RESIDUAL = 1e-6
+MAX_EVENTS = 2000
+STALL_EVENTS = 200    # events in a row without the load advancing: no quasi-static branch
+CACHE_BYTES = 2e8     # columns of the base inverse kept per layer
+NEAR_GAP = U_MAX      # <d>: pairs this close may close on the path (the small-displacement range)
+
+
+def _rates(lr: LinearResponse, u, active, sliding, sign):
+    """Per-contact rates for a displacement rate u (ndof,): normal and tangential spring
+    force rates, the elastic trial tangential rate, the overlap rate, the frame rotation."""
+    un, ut, uxi = (v[0] for v in lr._relative(u[None, :]))
+    ddelta = -un
+    dfn = np.where(active, lr.kn * ddelta, 0.0)
+    dft_trial = -lr.kt * uxi
+    dft = np.where(active, np.where(sliding, sign * lr.mu * dfn, dft_trial), 0.0)
+    dbeta = np.where(active, ut / lr.ell, 0.0)
+    return dfn, dft, dft_trial, ddelta, dbeta
+
+
+def _first_violation(fn, ft, mu, dfn, dft, dft_trial, ddelta, active, sliding, sign, gap):
+    """(index, kind) of the first contact (lowest index: Murty's rule, which ends for
+    P-matrix complementarity problems) whose state is inconsistent with the rates at the
+    current load, or (-1, 0): 1 a sliding contact whose elastic trial rate goes inside the
+    cone, 2 a sticking contact on the cone pushed outwards, 3 a closed contact at zero
+    normal force unloading, 4 an open one at zero gap closing."""
+    on_cone = active & ~sliding & (np.abs(ft) >= mu * fn * (1.0 - CONE_TOL)) & (fn > 0)
+    s = np.sign(ft)
+    checks = (active & sliding & (fn > 0) & (sign * dft_trial < mu * dfn),   # 1: sticks
+              on_cone & (s * dft > mu * dfn),                                # 2: slides
+              active & (fn <= 0) & (dfn < 0),                                # 3: opens
+              ~active & (gap >= 0) & (ddelta > 0))                           # 4: closes
+    first, why = -1, 0
+    for k, bad in enumerate(checks, start=1):
+        idx = np.flatnonzero(bad)
+        if idx.size and (first < 0 or idx[0] < first):
+            first, why = int(idx[0]), k
+    return first, why
+
+
+def _first_event(fn, ft, mu, dfn, dft, active, sliding, gap, ddelta):
+    """Fraction x > 0 of the step to each contact's next event (inf: none), and its kind
+    (1: reaches the cone, 2: opens, 3: closes)."""
+    C = fn.size
+    x = np.full(C, np.inf)
+    kind = np.zeros(C, np.int64)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        stick = active & ~sliding
+        g = mu * fn
+        a_up = dft - mu * dfn           # ft - mu fn grows at this rate
+        x_up = np.where(stick & (a_up > 0), (g - ft) / a_up, np.inf)
+        a_dn = -dft - mu * dfn          # -ft - mu fn grows at this rate
+        x_dn = np.where(stick & (a_dn > 0), (g + ft) / a_dn, np.inf)
+        # contacts already on the cone are the pivoting's (_first_violation), not events
+        inside = np.abs(ft) < mu * fn * (1.0 - CONE_TOL)
+        x_cone = np.where(inside, np.maximum(np.minimum(x_up, x_dn), 0.0), np.inf)
+        x_open = np.where(active & (fn > 0) & (dfn < 0), -fn / dfn, np.inf)
+        x_close = np.where(~active & (ddelta > 0), np.maximum(-gap / ddelta, 0.0), np.inf)
+    for k, xx in ((1, x_cone), (2, x_open), (3, x_close)):
+        better = xx < x
+        x[better] = xx[better]
+        kind[better] = k
+    return x, kind
+
+
+class BaseSolver:
+    """Solves ``K(state) u = F`` for contact states that differ from a base state on a few
+    contacts, with the base's sparse LU (one per layer) and a Woodbury correction: each
+    changed contact adds its 6x6 stiffness change ``dK_c`` in low-rank form (SVD, rank 1
+    for stick <-> slide, at most 4 for an open contact), and the columns of the base
+    inverse at its grains' dofs (kept per grain across loads, up to ``CACHE_BYTES``).
+    ``lr.refine`` steps of iterative refinement against the exact ``K(state)`` follow."""
+
+    def __init__(self, lr: LinearResponse, active, sliding, sign):
+        self.lr = lr
+        self.base = (active.copy(), sliding.copy(), sign.copy())
+        self.Kb = lr.stiffness(ContactState(active, sliding, sign, None, None))
+        self.lu = lr.factorize(self.Kb)
+        self.cols = {}
+        self.n_lu_solves = 0
+
+    def _grain_columns(self, grains):
+        lr = self.lr
+        new = [g for g in grains if g not in self.cols and lr.dof[g] >= 0]
+        if new:
+            if (len(self.cols) + len(new)) * 3 * lr.ndof * 8 > CACHE_BYTES:
+                self.cols.clear()
+            E = np.zeros((lr.ndof, 3 * len(new)))
+            for k, g in enumerate(new):
+                E[lr.dof[g]:lr.dof[g] + 3, 3 * k:3 * k + 3] = np.eye(3)
+            Z = self.lu.solve(E)
+            self.n_lu_solves += 1
+            for k, g in enumerate(new):
+                self.cols[g] = Z[:, 3 * k:3 * k + 3]
+
+    def change(self, c, active, sliding, sign):
+        """The low-rank change (dofs, U, V, Zu) of contact c in the given state, or None."""
+        lr = self.lr
+        dK = (lr.local_stiffness(np.array([c]), active, sliding, sign)[0]
+              - lr.local_stiffness(np.array([c]), *self.base)[0])
+        loc = lr._loc[c]
+        ok = loc >= 0
+        dK = dK[np.ix_(ok, ok)]
+        if not np.any(dK):
+            return None
+        Us, sv, Vt = np.linalg.svd(dK)
+        r = int(np.sum(sv > 1e-12 * sv[0]))
+        U = Us[:, :r] * sv[:r]
+        V = Vt[:r].T
+        gi, gj = int(lr.ci[c]), int(lr.cj[c])
+        self._grain_columns([gi, gj])
+        Zl = np.hstack([self.cols[g] for g in (gi, gj) if lr.dof[g] >= 0])   # (ndof, ok.sum())
+        return loc[ok], U, V, Zl @ U
+
+    def solve(self, F, y, changes):
+        """u with K(state) u = F, given ``y = Kb_reg^-1 F`` and the contacts' changes."""
+        lr = self.lr
+        ch = [v for v in changes.values() if v is not None]
+        if ch:
+            Zu = np.hstack([v[3] for v in ch])
+            VtZ = np.vstack([v[2].T @ Zu[v[0]] for v in ch])
+            M = np.eye(Zu.shape[1]) + VtZ
+            lu_m = sla.lu_factor(M, check_finite=False)
+        def apply(F1, y1):
+            if not ch:
+                return y1
+            rhs = np.concatenate([v[2].T @ y1[v[0]] for v in ch])
+            return y1 - Zu @ sla.lu_solve(lu_m, rhs, check_finite=False)
+        def matvec(u):
+            out = self.Kb @ u
+            for dofs, U, V, _ in ch:
+                out[dofs] += U @ (V.T @ u[dofs])
+            return out
+        u = apply(F, y)
+        for _ in range(lr.refine):
+            r = F - matvec(u)
+            u = u + apply(r, self.lu.solve(r))
+            self.n_lu_solves += 1
+        res = float(np.linalg.norm(matvec(u) - F) / max(np.linalg.norm(F), 1e-300))
+        return u, res
+
+
+def initial_state(lr: LinearResponse, slide_tol=SLIDE_TOL):
+    """(active, sliding, sign) at the start of a path: all contacts closed; those with
+    mobilisation >= 1 - slide_tol on the cone, sliding in the sense of their ft."""
+    with np.errstate(divide="ignore", invalid="ignore"):
+        mob = np.where(lr.fn > 0, np.abs(lr.ft) / (lr.mu * lr.fn), 0.0)
+    C = lr.ci.size
+    active = np.arange(C) < lr.n_static          # near pairs (lr.near_gap) start open
+    sliding = active & (mob >= 1.0 - slide_tol)
+    return active, sliding, np.where(sliding, np.sign(lr.ft), 0.0)
+
+
+def path_response(lr: LinearResponse, F, *, slide_tol=SLIDE_TOL, max_events=MAX_EVENTS,
+                  max_pivots=MAX_PIVOTS, solver: "BaseSolver | None" = None):
+    """Follow the response to the force ``F`` (ndof,) applied from 0 to 1 (module
+    docstring). ``solver``: a :class:`BaseSolver` on :func:`initial_state` (made if not
+    given; pass one to reuse its factorization for every load of a layer).
+    Returns (changes, info): ``changes`` as :meth:`.linear.LinearResponse.contact_changes`
+    (``dfn``, ``dft`` of the force vector on the static frame, ``dfn_spring``,
+    ``dft_spring``), ``info`` with ``status`` (0 reached the load, 1 out of events, 2 no
+    quasi-static branch beyond ``lam``: a mechanism, or the load stalled for
+    ``STALL_EVENTS`` events), ``lam`` (load fraction reached), ``events``, ``n_slid``
+    (contacts sticking at the start that slid at some point), ``n_opened``, ``n_closed``,
+    ``n_sliding_end``, ``unresolved`` (states left inconsistent after ``max_pivots``),
+    ``u_max`` (largest displacement of a grain, <d>)."""
+    C = lr.ci.size
+    mu = lr.mu
+    active, sliding, sign = initial_state(lr, slide_tol)
+    if solver is None:
+        solver = BaseSolver(lr, active, sliding, sign)
+    fn = lr.fn.copy()
+    ft = np.where(sliding, sign * mu * fn, lr.ft)      # on the cone exactly
+    gap = lr.overlap0.copy()          # overlap of open pairs (< 0: apart)
+    was_stick = ~sliding
+    slid = np.zeros(C, bool); opened = np.zeros(C, bool); closed = np.zeros(C, bool)
+    acc_fn = np.zeros(C); acc_ft = np.zeros(C); acc_beta = np.zeros(C)
+    acc_u = np.zeros(lr.ndof)
+    y = solver.lu.solve(F)
+    changes = {}
+    lam = 0.0
+    events = unresolved = stall = 0
+    status = 1
+
+    def update(idx):
+        for c in np.atleast_1d(idx):
+            changes[int(c)] = solver.change(int(c), active, sliding, sign)
+
+    while events < max_events:
+        mechanism = False
+        for _pivot in range(max_pivots):
+            u, res = solver.solve(F, y, changes)
+            if (not np.isfinite(res) or res > MAX_RESIDUAL
+                    or np.abs(u.reshape(-1, 3)[:, :2]).max() * (1.0 - lam) > U_MAX):
+                mechanism = True
+                break
+            dfn, dft, dft_trial, ddelta, dbeta = _rates(lr, u, active, sliding, sign)
+            c, why = _first_violation(fn, ft, mu, dfn, dft, dft_trial, ddelta, active, sliding,
+                                      sign, gap)
+            if c < 0:
+                break
+            if why == 1:                            # slides inward: sticks
+                sliding[c] = False; sign[c] = 0.0
+            elif why == 2:                          # on the cone, pushed out: slides
+                sliding[c] = True; sign[c] = np.sign(ft[c])
+                ft[c] = sign[c] * mu * fn[c]
+                slid[c] |= was_stick[c]
+            elif why == 3:                          # at zero force, unloading: opens
+                active[c] = False; sliding[c] = False; sign[c] = 0.0
+                fn[c] = 0.0; ft[c] = 0.0; gap[c] = 0.0; opened[c] = True
+            else:                                   # open at zero gap, closing
+                active[c] = True; gap[c] = 0.0; closed[c] = True
+            update(c)
+        else:
+            unresolved += 1
+        if mechanism:
+            status = 2
+            break
+        x, kind = _first_event(fn, ft, mu, dfn, dft, active, sliding, gap, ddelta)
+        c = int(np.argmin(x))
+        step = min(float(x[c]), 1.0 - lam)
+        fn = fn + step * dfn
+        ft = ft + step * dft
+        gap = np.where(active, 0.0, gap + step * ddelta)
+        acc_fn += step * dfn; acc_ft += step * dft; acc_beta += step * dbeta
+        acc_u += step * u
+        lam += step
+        if lam >= 1.0 - 1e-12 and step < float(x[c]):
+            status = 0
+            break
+        stall = stall + 1 if step <= 1e-12 else 0
+        if stall > STALL_EVENTS:
+            status = 2
+            break
+        events += 1
+        if kind[c] == 1:
+            sliding[c] = True
+            sign[c] = np.sign(ft[c]) if ft[c] != 0 else np.sign(dft[c])
+            ft[c] = sign[c] * mu * fn[c]
+            slid[c] |= was_stick[c]
+        elif kind[c] == 2:
+            active[c] = False; sliding[c] = False; sign[c] = 0.0
+            fn[c] = 0.0; ft[c] = 0.0; gap[c] = 0.0
+            opened[c] = True
+        else:
+            active[c] = True; sliding[c] = False; sign[c] = 0.0
+            fn[c] = 0.0; ft[c] = 0.0; gap[c] = 0.0
+            closed[c] = True
+        update(c)
+        if lam >= 1.0 - 1e-12:
+            status = 0
+            break
+    out = {"dfn": acc_fn - lr.ft * acc_beta, "dft": acc_ft + lr.fn * acc_beta,
+           "dfn_spring": acc_fn, "dft_spring": acc_ft}
+    info = {"status": status, "lam": lam, "events": events,
+            "n_slid": int(slid.sum()), "n_opened": int(opened.sum()),
+            "n_closed": int(closed.sum()), "n_sliding_end": int((active & sliding).sum()),
+            "unresolved": unresolved,
+            "u_max": float(np.abs(acc_u.reshape(-1, 3)[:, :2]).max())}
+    return out, info
