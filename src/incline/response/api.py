@@ -228,7 +228,9 @@ def respond(layer_ds, thetas=(0.0, -60.0, 60.0), n_loads=DEFAULT_N_LOADS, *, met
     Parameters: ``thetas`` overload angles (degrees); ``n_loads`` load points
     (:mod:`.loads`), drawn from ``seed`` (default: the layer's seed) unless ``load_grains``
     gives them, with their top ``load_depth_min`` to ``load_depth_max`` <d> below the local
-    surface (or, with ``surface_tol``, the former top-layer rule); ``method`` ``"linear"`` (:mod:`.linear`) or ``"dynamic"`` (DEM relaxation);
+    surface (or, with ``surface_tol``, the former top-layer rule); ``method`` ``"linear"`` (:mod:`.linear`: one solve, the
+    infinitesimal-load response), ``"incremental"`` (:mod:`.incremental`: the quasi-static
+    Coulomb path to F0; loads without one have NaN profiles) or ``"dynamic"`` (DEM relaxation);
     ``w`` coarse-graining length (<d>, Goldhirsch-Goldenberg convention, std = w/sqrt(2));
     ``F0`` overload (<m> g; a negative F0 reverses the force, the profiles and sums are
     still divided by F0, so a linear, reversible response gives the same numbers); ``t_over_h`` profile grid; ``strip_b`` strip thickness (<d>);

@@ -21,6 +21,9 @@ RL layer T = 20 lowered the dynamic-linear gap at theta = -60 / 60 from 6.6 / 9.
 (7.6-12.6 % at once, 8.7-14.2 % ramped), nor the DEM's own F0 vs F0/2 gap. The per-load
 gap at F0 = 1 <m> g is the DEM's own nonlinearity (contacts near the load that slide),
 not an overshoot: at F0 = 0.1 the same loads agree to 1.7-6.3 %, see docs/response.md.
+The ramped relaxation is the quasi-static response that :mod:`.incremental` follows
+(per load within 0.4 % in 90 % of 264 loads at N = 900); near alpha_c the load applied at
+once differs from it (GG at 23 deg, N = 900: means 2.9-6.8 %), by the overshoot.
 
 Diagnostics per (load, theta), against the relaxed baseline: ``n_opened`` (its contacts
 no longer in contact after), ``n_closed`` (new contacts after), ``n_slid`` (contacts below

@@ -28,7 +28,10 @@ there). Contacts are never opened or closed by the linear response; how many wou
 (``fn + dfn < 0``) or slip (``|ft + dft| > mu (fn + dfn)``) for the applied force is counted.
 Optionally (:meth:`LinearResponse.solve_coulomb`, ``slip_iterations > 0``) an active-set
 iteration re-classifies the contacts (open / sliding / sticking) from the solution and
-re-solves; that response is no longer linear in F0.
+re-solves; that response is no longer linear in F0. The path-following alternative, which
+changes one contact's state at a time as the load grows, is :mod:`.incremental`
+(``point_loads(..., incremental=True)``; with ``near_gap > 0`` the pairs of grains apart by
+less than that are added as open contacts, index ``>= n_static``, which it may close).
 
 Floppy modes: mobile grains without a contact path to the substrate (including grains with
 no contact) are removed (they carry nothing of a load applied elsewhere). What is left may
