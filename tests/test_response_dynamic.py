@@ -157,3 +157,25 @@ def test_incremental_path_is_the_quasi_static_dem_response(layer):
     r = ramped.sigma.values
     assert _rel(inc.sigma.values, r, r).max() < 0.01
     assert _rel(lin.sigma.values, r, r).max() > 0.05
+
+
+def test_incremental_path_follows_the_dem_near_alpha_c():
+    """The case the linear solve cannot follow: a GG layer near its alpha_c (N = 300,
+    alpha_c ~ 27 deg; at 25 deg), where contacts near the cone slide and stick again under
+    F0 = 1. Measured (6 loads, theta 0 / 60, % of the sigma_nn peak, per load, nn): the
+    incremental path within 0.29 / 0.78 % of the DEM ramped in 20 steps over 50 time
+    units, the linear solve up to 6.4 / 29 % off it; the DEM at once differs from the
+    ramped one by up to 4.5 / 8.6 %. With all components the 20-step ramp leaves up to
+    4.9 % (sigma_tt of one load), 1.4 % with 100 steps over 200 time units: the path is the
+    quasi-static limit, which the finer ramp approaches; so the finer one here."""
+    lay = prepare_layer(PrepareConfig(prep="GG", alpha=25.0, n_grains=300, seed=1))
+    assert lay.attrs["outcome"] == "static"
+    kw = dict(thetas=THETAS, n_loads=6, seed=0)
+    inc = respond(lay, method="incremental", **kw)
+    ramped = respond(lay, method="dynamic", ramp_time=200.0, ramp_steps=100, **kw)
+    lin = respond(lay, method="linear", **kw)
+    assert (inc.path_status.values == 0).all()
+    r = ramped.sigma.values
+    got = _rel(inc.sigma.values, r, r)
+    assert got.max() < 0.02
+    assert _rel(lin.sigma.values, r, r)[:, 1].max() > 10 * got[:, 1].max()

@@ -199,4 +199,4 @@ def test_many_quasi_sliding_contacts_are_flagged(caplog):
         mob = np.abs(ds.ft.values) / (ds.attrs["mu"] * ds.fn.values)
         assert got == pytest.approx(float(np.mean(mob >= 1 - QUASI_SLIDING_EPS)))
         assert (got > QUASI_SLIDING_WARN) == warned
-        assert any("method='dynamic'" in r.getMessage() for r in caplog.records) == warned
+        assert any("method='incremental'" in r.getMessage() for r in caplog.records) == warned

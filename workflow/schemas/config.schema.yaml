@@ -104,7 +104,7 @@ $defs:
           response method: incremental (default: the quasi-static Coulomb path to F0, the
           DEM's slowly loaded response, also near alpha_c), linear (one solve: the
           infinitesimal-load response, linear in F0), or dynamic (the DEM relaxation, load
-          applied at once, the paper's method; about 60 times the incremental's cost)
+          applied at once, the paper's method; 12-59 times the incremental's cost at N = 3600)
         type: string
         enum: [linear, incremental, dynamic]
         default: incremental

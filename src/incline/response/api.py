@@ -119,7 +119,7 @@ def _linear_forces(ds, loads, thetas, F0, eps, reg, slip_iterations=0, increment
             "%s layer at alpha %s: %.1f %% of its contacts are within eps = %g of the Coulomb "
             "cone (more than %.0f %%); the linear response departs from the DEM relaxation on "
             "such layers (GG near alpha_c: 16-30 %% on the mean profiles, docs/response.md); "
-            "consider method='dynamic'", ds.attrs.get("prep", "?"), ds.attrs.get("alpha", "?"),
+            "method='incremental' follows it (3-7 %% there)", ds.attrs.get("prep", "?"), ds.attrs.get("alpha", "?"),
             100 * frac, eps, 100 * QUASI_SLIDING_WARN)
     if incremental:
         extra["near_gap"] = float(NEAR_GAP)

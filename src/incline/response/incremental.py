@@ -59,6 +59,7 @@ MAX_RESIDUAL = 1e-6
 MAX_EVENTS = 2000
 STALL_EVENTS = 200    # events in a row without the load advancing: no quasi-static branch
 CACHE_BYTES = 2e8     # columns of the base inverse kept per layer
+REFINE_TOL = 1e-10    # relative residual below which a solve is not refined further
 NEAR_GAP = U_MAX      # <d>: pairs this close may close on the path (the small-displacement range)
 
 
@@ -125,7 +126,8 @@ class BaseSolver:
     changed contact adds its 6x6 stiffness change ``dK_c`` in low-rank form (SVD, rank 1
     for stick <-> slide, at most 4 for an open contact), and the columns of the base
     inverse at its grains' dofs (kept per grain across loads, up to ``CACHE_BYTES``).
-    ``lr.refine`` steps of iterative refinement against the exact ``K(state)`` follow."""
+    Up to ``lr.refine`` steps of iterative refinement against the exact ``K(state)``
+    follow, while the relative residual is above ``REFINE_TOL``."""
 
     def __init__(self, lr: LinearResponse, active, sliding, sign):
         self.lr = lr
@@ -188,11 +190,16 @@ class BaseSolver:
                 out[dofs] += U @ (V.T @ u[dofs])
             return out
         u = apply(F, y)
+        nF = max(np.linalg.norm(F), 1e-300)
+        r = F - matvec(u)
+        res = float(np.linalg.norm(r) / nF)
         for _ in range(lr.refine):
-            r = F - matvec(u)
+            if res <= REFINE_TOL:
+                break
             u = u + apply(r, self.lu.solve(r))
             self.n_lu_solves += 1
-        res = float(np.linalg.norm(matvec(u) - F) / max(np.linalg.norm(F), 1e-300))
+            r = F - matvec(u)
+            res = float(np.linalg.norm(r) / nF)
         return u, res
 
 
