@@ -189,3 +189,13 @@ def test_a_near_pair_closes_on_the_path():
     dF = ch["dfn"][:, None] * n + ch["dft"][:, None] * t
     on2 = np.where(near.cj == 2, 1.0, -1.0)[:, None] * dF     # force changes on grain 2
     np.testing.assert_allclose(on2.sum(0), -F0 * np.array([1.0, 0.0]), atol=1e-9)
+
+
+def test_same_layer_and_loads_give_the_same_bits():
+    from incline.response.api import respond
+    ds = jittered_packing(20, 8, seed=3, frac_sliding=0.2)
+    a = respond(ds, [0.0, -60.0, 60.0], 3, seed=2, method="incremental", F0=5.0)
+    b = respond(ds, [0.0, -60.0, 60.0], 3, seed=2, method="incremental", F0=5.0)
+    assert a.path_events.values.sum() > 0
+    np.testing.assert_array_equal(a.sigma.values, b.sigma.values)
+    np.testing.assert_array_equal(a.path_events.values, b.path_events.values)

@@ -263,7 +263,8 @@ def test_incremental_response_keeps_the_sum_rules_and_its_diagnostics(packing):
     np.testing.assert_allclose(r.sum_nn.values[ok], np.broadcast_to(np.cos(th), ok.shape)[ok], atol=1e-8)
     np.testing.assert_allclose(r.sum_tn.values[ok], np.broadcast_to(np.sin(th), ok.shape)[ok], atol=1e-8)
     assert np.isnan(r.sigma.values[~ok]).all() and np.isfinite(r.sigma.values[ok]).all()
-    for k in ("path_lam", "path_events", "n_slid", "n_opened", "n_closed", "u_max"):
+    for k in ("path_lam", "path_events", "n_slid", "n_opened", "n_closed", "u_max",
+              "path_unresolved"):
         assert r[k].dims == ("load", "theta")
     assert (r.path_lam.values[ok] == 1.0).all()
 
@@ -282,3 +283,17 @@ def test_loads_without_a_finite_profile_are_left_out_per_theta(packing):
     np.testing.assert_allclose(p.sigma_std.values[1], r.sigma.values[keep, 1].std(axis=0, ddof=1),
                                rtol=1e-12)
     np.testing.assert_allclose(p.sigma_sem.values[1], p.sigma_std.values[1] / np.sqrt(3), rtol=1e-12)
+
+
+def test_cli_incremental_method(tmp_path, packing):
+    lay = io.write_netcdf(packing, tmp_path / "layer.nc")
+    o = tmp_path / "resp.nc"
+    assert cli.main(["respond", str(lay), "--theta", "0", "60", "--loads", "2", "--seed", "1",
+                     "--method", "incremental", "--F0", "5", "--out", str(o)]) == 0
+    back = io.read_netcdf(o)
+    assert back.attrs["method"] == "incremental" and "path_status" in back
+    prof = tmp_path / "profiles.nc"
+    assert cli.main(["profiles", str(o), "--out", str(prof)]) == 0
+    p = io.read_netcdf(prof)
+    assert p.attrs["method"] == "incremental"
+    assert p.n_loads_used.values.tolist() == (back.path_status.values == 0).sum(axis=0).tolist()

@@ -94,6 +94,9 @@ def _linear_forces(ds, loads, thetas, F0, eps, reg, slip_iterations=0, increment
             "n_closed": ("contacts closed on the path (opened ones again, or pairs apart by "
                          "less than near_gap in the static layer)", "1", it["n_closed"]),
             "u_max": ("largest displacement of a grain on the path", "<d>", it["u_max"]),
+            "path_unresolved": ("states on the path left inconsistent after MAX_PIVOTS state "
+                                "changes at one load (0 in every layer measured but the "
+                                "synthetic ones)", "1", it["unresolved"]),
         })
     elif slip_iterations > 0:
         info.update({
