@@ -180,3 +180,20 @@ def test_command_line_fit(tmp_path, monkeypatch, capsys):
     assert main(["fit", str(bad), "--out", str(tmp_path / "x.nc")]) == 2
     assert "sigma_std" in capsys.readouterr().err
     assert not (tmp_path / "x.nc").exists()
+
+
+def test_angles_with_fewer_than_two_loads_are_left_out():
+    """Incremental responses leave out loads without a quasi-static path: an angle with a
+    single load (no standard deviation) or none is not fitted; the others are, as if alone."""
+    from incline.elastic.fit import _profiles_arrays
+    ds = synthetic_profiles(tau=66.0, R=0.76, T=0.49, nu21=0.17, t=np.linspace(-2, 2, 21),
+                            theta=(0.0, -60.0, 60.0))
+    ds["n_loads_used"] = ("theta", np.array([20, 1, 20]))
+    ds["sigma_std"][1] = np.nan                       # what reduce_profiles writes for 1 load
+    theta, _, s, d, *_ = _profiles_arrays(ds)
+    np.testing.assert_array_equal(theta, [0.0, 60.0])
+    ref = _profiles_arrays(ds.isel(theta=[0, 2]).drop_vars("n_loads_used"))
+    np.testing.assert_array_equal(s, ref[2]); np.testing.assert_array_equal(d, ref[3])
+    ds["n_loads_used"] = ("theta", np.array([1, 0, 1]))
+    with pytest.raises(ValueError, match="2 or more loads"):
+        fit_profiles(ds)

@@ -297,3 +297,18 @@ def test_cli_incremental_method(tmp_path, packing):
     p = io.read_netcdf(prof)
     assert p.attrs["method"] == "incremental"
     assert p.n_loads_used.values.tolist() == (back.path_status.values == 0).sum(axis=0).tolist()
+
+
+def test_an_angle_with_one_load_or_none_left(packing):
+    r = respond(packing, [0.0, 60.0], 3, seed=1)
+    cut = r.copy(deep=True)
+    cut["sigma"].values[:, 1] = np.nan                     # no load left at theta = 60
+    cut["sigma"].values[1:, 0] = np.nan                    # one load left at theta = 0
+    p = reduce_profiles([cut])
+    assert p.n_loads_used.values.tolist() == [1, 0]
+    np.testing.assert_array_equal(p.sigma.values[0], r.sigma.values[0, 0])
+    assert np.isnan(p.sigma_std.values).all() and np.isnan(p.sigma.values[1]).all()
+    allnan = r.copy(deep=True)
+    allnan["sigma"].values[:] = np.nan
+    with pytest.raises(ValueError, match="no load with a finite profile"):
+        reduce_profiles([allnan])

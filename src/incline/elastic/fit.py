@@ -33,6 +33,8 @@ from __future__ import annotations
 import math
 from collections import OrderedDict
 
+import logging
+
 import numpy as np
 import xarray as xr
 from scipy.optimize import least_squares
@@ -40,6 +42,8 @@ from scipy.optimize import least_squares
 from ..io import attrs
 from .model import COMPONENTS, MAX_PANELS, MIN_PANELS, _GL_W, _GL_X, make_slab, transfer
 from .moduli import moduli
+
+log = logging.getLogger(__name__)
 
 COARSE_STEP = 10            # degrees between coarse tau values
 T_BOUNDS = (1e-2, 1.0)      # E2/E1 searched
@@ -65,6 +69,18 @@ def _profiles_arrays(ds: xr.Dataset):
         if set(ds[name].dims) != dims:
             raise ValueError(f"{name} must have dimensions (theta, component, t), "
                              f"not {ds[name].dims}")
+    if "n_loads_used" in ds and "theta" in ds["n_loads_used"].dims:
+        # incremental responses leave out loads without a quasi-static path, per theta:
+        # an angle with fewer than 2 loads has no standard deviation and is not fitted
+        used = np.asarray(ds["n_loads_used"].values)
+        keep = used >= 2
+        if not keep.any():
+            raise ValueError(f"no overload angle has 2 or more loads (n_loads_used = "
+                             f"{used.tolist()}): nothing to fit")
+        if not keep.all():
+            log.warning("theta %s left out of the fit: fewer than 2 loads (n_loads_used %s)",
+                        ds["theta"].values[~keep].tolist(), used[~keep].tolist())
+            ds = ds.isel(theta=np.flatnonzero(keep))
     comps = [str(c) for c in ds["component"].values]
     missing = [c for c in COMPONENTS if c not in comps]
     if missing:

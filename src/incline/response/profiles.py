@@ -128,10 +128,6 @@ def _check_same(dsets, names):
                                  "taken the same way")
 
 
-def ref_theta(dsets):
-    return np.asarray(dsets[0]["theta"].values)
-
-
 def reduce_profiles(dsets) -> xr.Dataset:
     """The **Profiles** dataset of CONVENTIONS.md from per-load datasets of many layers.
 
@@ -141,7 +137,9 @@ def reduce_profiles(dsets) -> xr.Dataset:
     ``sigma_sem`` = sigma_std / sqrt(n_loads_used). Loads whose profile at a theta is NaN
     (method ``incremental``: no quasi-static path to F0 there) are left out at that theta:
     ``n_loads_used`` (theta) counts the loads averaged, attribute ``n_loads_excluded`` the
-    (load, theta) pairs left out. ``h`` is the mean thickness of the layers
+    (load, theta) pairs left out; a theta with no load left has NaN profiles, one with a
+    single load a NaN standard deviation (the elastic fit leaves out angles with fewer than
+    2 loads). ``h`` is the mean thickness of the layers
     (each layer is scaled by its own h), ``depth`` the mean of their depths (units of h),
     ``load_depth`` the mean depth of the load grains' centres below the surface (<d>) and
     ``load_depth_over_h`` the mean of that over each layer's h.
@@ -170,13 +168,18 @@ def reduce_profiles(dsets) -> xr.Dataset:
         mean = s.mean(axis=0)
         std = s.std(axis=0, ddof=1) if nl > 1 else np.full_like(mean, np.nan)
     else:   # incremental loads with no quasi-static path to F0 (NaN profiles) left out
-        if (n_used == 0).any():
-            raise ValueError("no load with a finite profile at theta = "
-                             f"{ref_theta(use)[n_used == 0].tolist()}")
-        sm = np.where(ok[:, :, None, None], s, np.nan)
-        mean = np.nanmean(sm, axis=0)
-        std = (np.nanstd(sm, axis=0, ddof=1) if (n_used > 1).all()
-               else np.full_like(mean, np.nan))
+        if (n_used == 0).all():
+            raise ValueError("no load with a finite profile at any theta: no profile to average")
+        mean = np.full(s.shape[1:], np.nan)
+        std = np.full(s.shape[1:], np.nan)
+        for m in range(s.shape[1]):
+            sm = s[ok[:, m], m]
+            if sm.shape[0]:
+                mean[m] = sm.mean(axis=0)
+            if sm.shape[0] > 1:
+                std[m] = sm.std(axis=0, ddof=1)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        sem = std / np.sqrt(n_used)[:, None, None]
     ids = {id(d) for d in use}
     per_layer = {kk: d for kk, d in zip(keys, dsets) if id(d) in ids}
     hs = np.array([d.attrs["h"] for d in per_layer.values()])
@@ -194,7 +197,7 @@ def reduce_profiles(dsets) -> xr.Dataset:
                         ancillary_variables="sigma_std sigma_sem")),
         "sigma_std": (("theta", "component", "t"), std,
                       attrs("1", "standard deviation over loads of sigma_ij h / F0 (ddof=1)")),
-        "sigma_sem": (("theta", "component", "t"), std / np.sqrt(n_used)[:, None, None],
+        "sigma_sem": (("theta", "component", "t"), sem,
                       attrs("1", "standard error of the mean of sigma_ij h / F0")),
         "n_loads_used": (("theta",), n_used.astype(np.int64),
                          attrs("1", "loads averaged at each theta (all, but for incremental "
