@@ -81,8 +81,9 @@ def _first_violation(fn, ft, mu, dfn, dft, dft_trial, ddelta, active, sliding, s
     current load, or (-1, 0): 1 a sliding contact whose elastic trial rate goes inside the
     cone, 2 a sticking contact on the cone pushed outwards, 3 a closed contact at zero
     normal force unloading, 4 an open one at zero gap closing."""
-    on_cone = active & ~sliding & (np.abs(ft) >= mu * fn * (1.0 - CONE_TOL)) & (fn > 0)
-    s = np.sign(ft)
+    # on the cone, its apex included (a contact just closed: fn = ft = 0)
+    on_cone = active & ~sliding & (np.abs(ft) >= mu * fn * (1.0 - CONE_TOL)) & (fn >= 0)
+    s = np.where(ft != 0, np.sign(ft), np.sign(dft))
     checks = (active & sliding & (fn > 0) & (sign * dft_trial < mu * dfn),   # 1: sticks
               on_cone & (s * dft > mu * dfn),                                # 2: slides
               active & (fn <= 0) & (dfn < 0),                                # 3: opens
@@ -265,7 +266,8 @@ def path_response(lr: LinearResponse, F, *, slide_tol=SLIDE_TOL, max_events=MAX_
             if why == 1:                            # slides inward: sticks
                 sliding[c] = False; sign[c] = 0.0
             elif why == 2:                          # on the cone, pushed out: slides
-                sliding[c] = True; sign[c] = np.sign(ft[c])
+                sliding[c] = True
+                sign[c] = np.sign(ft[c]) if ft[c] != 0 else np.sign(dft[c])
                 ft[c] = sign[c] * mu * fn[c]
                 slid[c] |= was_stick[c]
             elif why == 3:                          # at zero force, unloading: opens
