@@ -15,20 +15,23 @@ event, on the contact network of :class:`.linear.LinearResponse`:
   :meth:`.linear.LinearResponse.stiffness` (sticking: tangential spring; sliding: the
   tangential force follows the normal one on the cone; open: no contribution), and the
   force rates ``dfn = -kn a_n.u``, ``dft = -kt a_xi.u`` (sticking) or ``s mu dfn``;
-* consistency at the current ``lam`` (no advance): a sliding contact whose elastic trial
-  rate ``-kt a_xi.u`` would take it inside the cone (``s dft_trial < mu dfn``) sticks; an
-  open contact whose overlap rate is positive at zero overlap closes (sticking). The state
-  is re-solved after each such change, the lowest-index inconsistent contact first (at most ``MAX_PIVOTS`` changes; then it goes on as is and
-  counts it);
+* consistency at the current ``lam`` (no advance), by pivoting one contact at a time, the
+  lowest index first (Murty's rule) and re-solving after each change: a sliding contact
+  whose elastic trial rate ``-kt a_xi.u`` would take it inside the cone
+  (``s dft_trial < mu dfn``) sticks; a sticking contact on the cone (its apex included)
+  pushed outwards slides; a closed contact at zero normal force unloading opens; an open
+  one at zero overlap closing closes (sticking). After ``MAX_PIVOTS`` changes at one load
+  the state is taken as it is and counted (``unresolved``);
 * events: the smallest fraction of the remaining load at which a sticking contact
   reaches the cone (it slides from there, with the sense it reached), a contact's normal
   force reaches zero (it opens), or an open contact's overlap returns to zero (it closes);
   the state advances to it (forces updated linearly) and that contact changes state;
-* ends at ``lam = 1`` (status 0), or when a state is a mechanism: a displacement rate
-  moving a grain by more than ``U_MAX`` <d> per unit load, or a relative residual above
-  ``MAX_RESIDUAL`` (status 2: the layer would rearrange, no small-displacement
-  equilibrium exists on this branch, and the response up to there is returned), or after
-  ``max_events`` events (status 1).
+* ends at ``lam = 1`` (status 0); or with status 2 where no quasi-static branch goes on
+  (the layer would rearrange; the response up to there is returned): a state is a
+  mechanism (its displacement rate would move a grain by more than ``U_MAX`` <d> over the
+  rest of the load, or its relative residual is above ``MAX_RESIDUAL``), or
+  ``STALL_EVENTS`` events in a row do not advance the load; or after ``max_events``
+  events (status 1).
 
 Pairs of grains not in contact whose surfaces are less than ``NEAR_GAP`` = ``U_MAX`` =
 0.05 <d> apart (the small-displacement range, against 0.002-0.01 <d> moved by F0 = 1) are
@@ -47,7 +50,6 @@ elastic reserve of 1 % of mu fn, which this method spends before it slides.
 from __future__ import annotations
 
 import numpy as np
-
 import scipy.linalg as sla
 
 from .linear import U_MAX, ContactState, LinearResponse
