@@ -32,6 +32,7 @@ import numpy as np
 from ..config import COARSE_GRAINING_W, F0 as DEFAULT_F0, QUASI_SLIDING_EPS
 from ..layer import surface_and_base, validate_layer
 from .coarse import Contacts, force_vectors, stress_grid, tn_components
+from .incremental import NEAR_GAP
 from .linear import REGULARISATION, LinearResponse
 from .loads import DEFAULT_N_LOADS, LOAD_DEPTH_MAX, LOAD_DEPTH_MIN, choose_load_grains
 from .profiles import (STRIP_B, T_OVER_H, bottom_strip, per_load_dataset, period_integrals,
@@ -71,7 +72,6 @@ def _with_frame(ds):
 
 
 def _linear_forces(ds, loads, thetas, F0, eps, reg, slip_iterations=0, incremental=False):
-    from .incremental import NEAR_GAP
     lr = LinearResponse(ds, eps=eps, reg=reg, near_gap=NEAR_GAP if incremental else 0.0)
     ch, res, it = lr.point_loads(loads, thetas, F0, slip_iterations=slip_iterations,
                                  incremental=incremental)

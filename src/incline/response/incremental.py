@@ -138,7 +138,6 @@ class BaseSolver:
         self.Kb = lr.stiffness(ContactState(active, sliding, sign, None, None))
         self.lu = lr.factorize(self.Kb)
         self.cols = {}
-        self.n_lu_solves = 0
 
     def _grain_columns(self, grains):
         lr = self.lr
@@ -150,7 +149,6 @@ class BaseSolver:
             for k, g in enumerate(new):
                 E[lr.dof[g]:lr.dof[g] + 3, 3 * k:3 * k + 3] = np.eye(3)
             Z = self.lu.solve(E)
-            self.n_lu_solves += 1
             for k, g in enumerate(new):
                 self.cols[g] = Z[:, 3 * k:3 * k + 3]
 
@@ -182,7 +180,7 @@ class BaseSolver:
             VtZ = np.vstack([v[2].T @ Zu[v[0]] for v in ch])
             M = np.eye(Zu.shape[1]) + VtZ
             lu_m = sla.lu_factor(M, check_finite=False)
-        def apply(F1, y1):
+        def apply(y1):     # (Kb + sum U V^T)^-1 b from y1 = Kb^-1 b (Woodbury)
             if not ch:
                 return y1
             rhs = np.concatenate([v[2].T @ y1[v[0]] for v in ch])
@@ -192,15 +190,14 @@ class BaseSolver:
             for dofs, U, V, _ in ch:
                 out[dofs] += U @ (V.T @ u[dofs])
             return out
-        u = apply(F, y)
+        u = apply(y)
         nF = max(np.linalg.norm(F), 1e-300)
         r = F - matvec(u)
         res = float(np.linalg.norm(r) / nF)
         for _ in range(lr.refine):
             if res <= REFINE_TOL:
                 break
-            u = u + apply(r, self.lu.solve(r))
-            self.n_lu_solves += 1
+            u = u + apply(self.lu.solve(r))
             r = F - matvec(u)
             res = float(np.linalg.norm(r) / nF)
         return u, res
@@ -248,9 +245,22 @@ def path_response(lr: LinearResponse, F, *, slide_tol=SLIDE_TOL, max_events=MAX_
     events = unresolved = stall = 0
     status = 1
 
-    def update(idx):
-        for c in np.atleast_1d(idx):
-            changes[int(c)] = solver.change(int(c), active, sliding, sign)
+    def update(c):
+        changes[c] = solver.change(c, active, sliding, sign)
+
+    def change_to(kind, c, dft):
+        """Contact c slides on the cone (kind 1, in the sense of ft, or of its rate at the
+        apex), opens (2) or closes, sticking (3); its low-rank change is updated."""
+        if kind == 1:
+            sliding[c] = True
+            sign[c] = np.sign(ft[c]) if ft[c] != 0 else np.sign(dft[c])
+            ft[c] = sign[c] * mu * fn[c]
+            slid[c] |= was_stick[c]
+        else:
+            active[c] = kind == 3; sliding[c] = False; sign[c] = 0.0
+            fn[c] = 0.0; ft[c] = 0.0; gap[c] = 0.0
+            (opened if kind == 2 else closed)[c] = True
+        update(c)
 
     while events < max_events:
         mechanism = False
@@ -267,17 +277,9 @@ def path_response(lr: LinearResponse, F, *, slide_tol=SLIDE_TOL, max_events=MAX_
                 break
             if why == 1:                            # slides inward: sticks
                 sliding[c] = False; sign[c] = 0.0
-            elif why == 2:                          # on the cone, pushed out: slides
-                sliding[c] = True
-                sign[c] = np.sign(ft[c]) if ft[c] != 0 else np.sign(dft[c])
-                ft[c] = sign[c] * mu * fn[c]
-                slid[c] |= was_stick[c]
-            elif why == 3:                          # at zero force, unloading: opens
-                active[c] = False; sliding[c] = False; sign[c] = 0.0
-                fn[c] = 0.0; ft[c] = 0.0; gap[c] = 0.0; opened[c] = True
-            else:                                   # open at zero gap, closing
-                active[c] = True; gap[c] = 0.0; closed[c] = True
-            update(c)
+                update(c)
+            else:                                   # 2 slides, 3 opens, 4 closes
+                change_to(why - 1, c, dft)
         else:
             unresolved += 1
         if mechanism:
@@ -300,20 +302,7 @@ def path_response(lr: LinearResponse, F, *, slide_tol=SLIDE_TOL, max_events=MAX_
             status = 2
             break
         events += 1
-        if kind[c] == 1:
-            sliding[c] = True
-            sign[c] = np.sign(ft[c]) if ft[c] != 0 else np.sign(dft[c])
-            ft[c] = sign[c] * mu * fn[c]
-            slid[c] |= was_stick[c]
-        elif kind[c] == 2:
-            active[c] = False; sliding[c] = False; sign[c] = 0.0
-            fn[c] = 0.0; ft[c] = 0.0; gap[c] = 0.0
-            opened[c] = True
-        else:
-            active[c] = True; sliding[c] = False; sign[c] = 0.0
-            fn[c] = 0.0; ft[c] = 0.0; gap[c] = 0.0
-            closed[c] = True
-        update(c)
+        change_to(int(kind[c]), c, dft)
         if lam >= 1.0 - 1e-12:
             status = 0
             break
