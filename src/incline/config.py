@@ -1,6 +1,6 @@
 """Every tolerance, numerical policy and default of the package, in one place.
 
-Reduced units throughout: <d> = <m> = g = 1 (CONVENTIONS.md).
+Reduced units throughout: <d> = <m> = g = 1 (docs/conventions.md).
 """
 
 # Numba policy: no fastmath anywhere (reassociation and FMA change force sums from

@@ -1,4 +1,4 @@
-"""Dataset conventions of CONVENTIONS.md in code: names, units, provenance, writing.
+"""Dataset conventions of docs/conventions.md in code: names, units, provenance, writing.
 
 Every netCDF file of the study is written through :func:`write_netcdf`, which adds the
 global provenance attributes (``incline_version``, ``git_commit``, ``config_sha256``,
@@ -83,7 +83,7 @@ def created() -> str:
 
 
 def provenance(config=None, **wildcards) -> dict:
-    """Global attributes required by CONVENTIONS.md."""
+    """Global attributes required by docs/conventions.md."""
     out = {
         "Conventions": "CF-1.10",
         "incline_version": __version__,

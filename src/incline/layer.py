@@ -1,4 +1,4 @@
-"""The **Layer** dataset of CONVENTIONS.md: a static (or flowing) layer and its contacts.
+"""The **Layer** dataset of docs/conventions.md: a static (or flowing) layer and its contacts.
 
 Simulation frame: x along the substrate, downhill, periodic with period L; y up, normal to
 the substrate. Per grain: ``x``, ``y``, ``radius``, ``mass``, ``fixed`` (1 = substrate).

@@ -3,7 +3,7 @@ title: incline study configuration
 description: >
   The study's configuration (config.yaml). `scale` picks one of `scales`; a parameter given at
   the top level (for example `--config n_grains=400`) overrides that scale's value. Reduced
-  units throughout (<d> = <m> = g = 1, CONVENTIONS.md); angles in degrees.
+  units throughout (<d> = <m> = g = 1, docs/conventions.md); angles in degrees.
 type: object
 additionalProperties: false
 required: [scale, scales]

@@ -1,6 +1,6 @@
 """The DEM simulation object: state, neighbour lists, runs, static equilibrium.
 
-Simulation frame (CONVENTIONS.md): x along the substrate, downhill, periodic with period
+Simulation frame (docs/conventions.md): x along the substrate, downhill, periodic with period
 L; y normal to it, up; gravity g (sin alpha, -cos alpha) with g = 1. Reduced units.
 
 Reaching static equilibrium fast (``run_to_static(gamma=...)``): a global viscous damping

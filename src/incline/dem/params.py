@@ -1,6 +1,6 @@
 """Contact-model parameters, derived from the physical inputs users think in.
 
-Reduced units (CONVENTIONS.md): <d> = <m> = g = 1; time unit sqrt(<d>/g).
+Reduced units (docs/conventions.md): <d> = <m> = g = 1; time unit sqrt(<d>/g).
 
 Normal force between overlapping discs i, j (overlap delta > 0, normal relative velocity
 v_n > 0 when separating)::

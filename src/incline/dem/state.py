@@ -84,7 +84,7 @@ def load_state(path) -> Simulation:
 
 
 def layer_dataset(sim: Simulation, *, prep: str, seed: int, outcome: str, **extra_attrs) -> xr.Dataset:
-    """The Layer dataset of CONVENTIONS.md for the current state (contacts in overlap)."""
+    """The Layer dataset of docs/conventions.md for the current state (contacts in overlap)."""
     c = sim.contacts()
     m = sim.model
     extra_vars = {

@@ -1,6 +1,6 @@
 """Fit of the orthotropic slab model to ensemble-averaged stress profiles (paper, Eq. DefDelta).
 
-Input: a Profiles dataset (CONVENTIONS.md): ``sigma(theta, component, t)`` and
+Input: a Profiles dataset (docs/conventions.md): ``sigma(theta, component, t)`` and
 ``sigma_std(theta, component, t)`` in units of F0 / h against t / h, attributes ``depth``
 (units of h) and ``n_loads``, and optionally ``w_F`` (units of h, default 0): the standard
 deviation of a Gaussian smoothing of the profiles along t (the coarse graining), which for

@@ -3,7 +3,7 @@
 The model of the paper's appendix ("Orthotropic elastic response"): a slab of thickness h,
 free surface at n = 0, rigid rough bottom (u_t = u_n = 0) at n = h, a force
 F0 (sin(theta) t_hat + cos(theta) n_hat) at t = 0 on the surface, compression positive
-(CONVENTIONS.md). The material is given by the paper's five dimensionless numbers
+(docs/conventions.md). The material is given by the paper's five dimensionless numbers
 (tau, R, T, nu21, theta), Eqs. defA..defH and defTandR.
 
 Method (written out in docs/elastic.md):

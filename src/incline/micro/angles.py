@@ -1,6 +1,6 @@
 """Contact-angle distribution P(psi), its Fourier fit and its characteristic angles.
 
-Convention (CONVENTIONS.md): psi is the angle of a contact normal from +n (n_hat = -y_hat,
+Convention (docs/conventions.md): psi is the angle of a contact normal from +n (n_hat = -y_hat,
 into the layer) positive towards +t (t_hat = +x, downhill), in degrees, modulo 180:
 ``psi = atan2(nx, -ny) mod 180``. A vertical contact has psi = 0, a contact along the slope
 psi = 90, and psi in (0, 90) is a normal that leans downhill when followed into the layer.

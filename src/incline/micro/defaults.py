@@ -1,6 +1,6 @@
 """Defaults and tolerances of the microscopic analysis (``incline.micro``), in one place.
 
-Lengths in units of the mean diameter ``<d>`` (CONVENTIONS.md). Each default is a keyword
+Lengths in units of the mean diameter ``<d>`` (docs/conventions.md). Each default is a keyword
 argument of :func:`incline.micro.analyse_layer` and an option of ``incline micro``;
 ``docs/micro.md`` says why each value was chosen.
 """

@@ -2,7 +2,7 @@
 quantities the microscopic analysis is made of (vectorised numpy, no Python loop over
 grains or contacts).
 
-Frames and signs as in CONVENTIONS.md: the force of grain ``i`` on grain ``j`` is
+Frames and signs as in docs/conventions.md: the force of grain ``i`` on grain ``j`` is
 ``fn * n_hat + ft * t_hat`` with ``n_hat = (nx, ny)`` from ``i`` to ``j`` and
 ``t_hat = (-ny, nx)``; gravity is ``(sin alpha, -cos alpha)`` with ``g = 1``; depth is
 ``n = y_surface - y``.

@@ -1,6 +1,6 @@
 """The three preparation protocols GG, RL, AV on a rough substrate inclined at alpha.
 
-Simulation frame and reduced units of CONVENTIONS.md. Every protocol ends with the DEM's
+Simulation frame and reduced units of docs/conventions.md. Every protocol ends with the DEM's
 static criterion (``incline.dem.engine.StaticCriterion``) or, at its time limit, with
 outcome ``flowing``. Common to all:
 

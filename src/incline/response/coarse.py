@@ -1,6 +1,6 @@
 """Coarse-grained stress of contact forces (Goldhirsch-Goldenberg), in the frame (t, n).
 
-Frame and signs (CONVENTIONS.md): ``t = x`` (periodic, period L), ``n = y_surface - y``
+Frame and signs (docs/conventions.md): ``t = x`` (periodic, period L), ``n = y_surface - y``
 (depth, into the layer); a vector ``(v_x, v_y)`` has components ``v_t = v_x``,
 ``v_n = -v_y``. For a contact between grains a = ``contact_i`` and b = ``contact_j``, with
 branch ``l = r_b - r_a`` (nearest periodic image) and ``f`` the force of a on b, the

@@ -129,7 +129,7 @@ def _check_same(dsets, names):
 
 
 def reduce_profiles(dsets) -> xr.Dataset:
-    """The **Profiles** dataset of CONVENTIONS.md from per-load datasets of many layers.
+    """The **Profiles** dataset of docs/conventions.md from per-load datasets of many layers.
 
     Layers whose outcome is not ``static`` (or without loads) are left out and counted.
     ``sigma`` is the mean of ``sigma_ij h / F0`` over all loads of all static layers,

@@ -1,6 +1,6 @@
 """Hand-built packings with known properties, for tests and benchmarks of the response.
 
-Both return Layer datasets (CONVENTIONS.md), built with :func:`incline.layer.make_layer_dataset`.
+Both return Layer datasets (docs/conventions.md), built with :func:`incline.layer.make_layer_dataset`.
 
 * :func:`triangular_stack`: equal discs (radius 1/2, mass 1) on a fixed row, rows ``ay``
   apart and grains ``ax`` apart in a row, every other row shifted by ``ax/2``. With
