@@ -75,7 +75,6 @@ def settled_layer(n: int, seed: int, cache: Path):
 
 def tiled(sim, k: int):
     """The periodic layer repeated k times along x, springs included (still static)."""
-    from incline.dem import _kernels as K
     from incline.dem.engine import Simulation
     n = sim.n
     off = np.repeat(np.arange(k), n)
@@ -83,16 +82,11 @@ def tiled(sim, k: int):
                    np.tile(sim.mass, k), np.tile(sim.fixed, k), k * sim.L, sim.model, sim.alpha,
                    np.tile(sim.vx, k), np.tile(sim.vy, k), np.tile(sim.w, k), sim.skin,
                    sim.y_lo, sim.y_hi, sim.max_overlap_frac)
-    keep = sim.xi != 0
-    pi, pj, xi = sim.pi[keep], sim.pj[keep], sim.xi[keep]
+    pi, pj, xi = sim.springs()
     s = -np.rint((sim.x[pj] - sim.x[pi]) / sim.L).astype(np.int64)  # tile of j's nearest image
     a = (pi[None, :] + np.arange(k)[:, None] * n).ravel()
     b = (pj[None, :] + ((np.arange(k)[:, None] + s[None, :]) % k) * n).ravel()
-    x = np.tile(xi, k)
-    lo, hi = np.minimum(a, b), np.maximum(a, b)   # xi is unchanged when i and j swap
-    order = np.lexsort((hi, lo))
-    t.xi = K.carry_history(lo[order], hi[order], x[order], t.pi, t.pj)
-    t._compute_forces(update_history=False)
+    t.set_springs(a, b, np.tile(xi, k))           # xi is unchanged when i and j swap
     return t
 
 

@@ -73,7 +73,6 @@ def _lammps_forces(lmp_class, sim, tmp_path, pair):
 
 
 def _ours(sim):
-    sim._compute_forces(update_history=False)
     c = sim.contacts()
     return c, sim.fx.copy(), sim.fy.copy(), sim.tq.copy()
 
@@ -122,7 +121,7 @@ def test_static_forces_agree_with_lammps(lmp_class, static_layer, tmp_path, pair
     sim.vx[:] = 0.0
     sim.vy[:] = 0.0
     sim.w[:] = 0.0
-    sim.xi[:] = 0.0
+    sim.set_springs([], [], [])   # no springs; forces at the edited velocities
     c, fx, fy, tq = _ours(sim)
     got = _lammps_forces(lmp_class, sim, tmp_path, pair)
     _compare(sim, got, c, fx, fy, tq)
@@ -139,7 +138,7 @@ def _shaken(layer, seed):
     sim.vx[mob] = rng.normal(0, 0.05, mob.sum())
     sim.vy[mob] = rng.normal(0, 0.05, mob.sum())
     sim.w[mob] = rng.normal(0, 0.1, mob.sum())
-    sim.xi[:] = 0.0
+    sim.set_springs([], [], [])   # no springs; forces at the edited velocities
     return sim
 
 

@@ -178,7 +178,7 @@ def test_shift_along_x_invariance():
     a = rain_layer(n=80, L=14.0, seed=4)
     b = rain_layer(n=80, L=14.0, seed=4)
     b.x[:] = np.mod(b.x + 5.3, b.L)
-    b._rebuild(); b._compute_forces(False)
+    b.refresh()
     a.run(1500); b.run(1500)
     dx = np.mod(b.x - a.x - 5.3 + 7.0, 14.0) - 7.0
     assert np.max(np.abs(dx)) < 1e-9

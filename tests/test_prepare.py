@@ -7,6 +7,7 @@ from incline.dem.state import simulation_from_layer
 from incline.io import read_netcdf
 from incline.prepare import PrepareConfig, prepare_layer
 from incline.prepare.alpha_c import critical_angle, static_fraction
+from incline.prepare.measure import BULK_BOTTOM, BULK_TOP
 
 N = 120
 
@@ -22,7 +23,12 @@ def _check_static(ds):
     assert np.max(np.hypot(fx[mob] + wgt * gx, fy[mob] + wgt * gy) / wgt) < tol
     assert np.max(np.abs(tq[mob]) / (wgt * sim.radius[mob])) < tol
     assert np.all(np.abs(ds.ft.values) <= ds.attrs["mu"] * ds.fn.values * (1 + 1e-9))
-    assert 0.7 < ds.attrs["phi_bulk"] < 0.9 or not np.isfinite(ds.attrs["phi_bulk"])
+    # a dense disc packing; NaN fails every comparison below
+    assert 0.7 < ds.attrs["phi_layer"] < 0.9
+    if ds.attrs["h"] > BULK_BOTTOM + BULK_TOP:
+        assert 0.7 < ds.attrs["phi_bulk"] < 0.9
+    else:                                   # no bulk band in so thin a layer
+        assert np.isnan(ds.attrs["phi_bulk"]) and np.isnan(ds.attrs["Z_bulk"])
     assert ds.attrs["h"] > 4
     # static means static without any damping: 5 time units of the layer's own dynamics
     # (contact damping only) move no grain by more than 1e-3 <d>
@@ -81,7 +87,7 @@ def test_av_at_a_supercritical_angle_ends_flowing():
 
 
 def test_ke_drift_measures_steadiness():
-    from incline.prepare.protocols import _ke_drift
+    from incline.prepare.avalanche import ke_drift as _ke_drift
     t = np.arange(0.0, 100.0, 1.0)
     assert np.isnan(_ke_drift(t[:30], np.ones(30), 20.0))
     assert _ke_drift(t, np.full(100, 3.0), 20.0) == 0.0
@@ -92,8 +98,8 @@ def test_gg_grains_dropped_in_order_at_random_positions():
     cfg = PrepareConfig(prep="GG", alpha=0.0, n_grains=N, seed=5)
     ds = prepare_layer(cfg)
     rng = np.random.default_rng(5)
-    from incline.prepare.protocols import _substrate_and_sizes
-    L, _, _ = _substrate_and_sizes(cfg, rng)
+    from incline.prepare.box import substrate_and_sizes
+    L, _, _ = substrate_and_sizes(cfg, rng)
     xdrop = rng.uniform(0.0, L, N)
     np.testing.assert_array_equal(ds.gg_drop_x.values, xdrop)
     # heights rise as the layer grows: late drops land higher than early ones
@@ -161,22 +167,22 @@ def test_killed_preparation_resumes_from_checkpoint_bit_for_bit(tmp_path, prep, 
 
 
 def test_runaway_flow_is_flowing_and_other_failures_are_raised():
-    from incline.dem import _kernels as K
-    from incline.dem.engine import SimulationError
-    from incline.prepare.protocols import RUNAWAY_VX, _runaway
+    from incline.dem.engine import ERR_BOX, ERR_NAN, ERR_OVERLAP, SimulationError
+    from incline.prepare.settle import RUNAWAY_VX
+    from incline.prepare.settle import runaway as _runaway
     ds = prepare_layer(PrepareConfig(prep="RL", alpha=0.0, n_grains=N, seed=1))
     sim = simulation_from_layer(ds)
     mob = sim.fixed == 0
-    overlap = SimulationError("overlap", K.ERR_OVERLAP)
+    overlap = SimulationError("overlap", ERR_OVERLAP)
     with pytest.raises(SimulationError):          # a layer at rest: a real failure
         _runaway(sim, overlap, {})
     sim.vx[mob] = 2.0 * RUNAWAY_VX                # the whole layer sliding downhill
     info = {}
     assert _runaway(sim, overlap, info) == "flowing"
     assert info["runaway_vx"] == pytest.approx(2.0 * RUNAWAY_VX)
-    assert _runaway(sim, SimulationError("box", K.ERR_BOX), {}) == "flowing"
+    assert _runaway(sim, SimulationError("box", ERR_BOX), {}) == "flowing"
     with pytest.raises(SimulationError):          # NaN is never a flow
-        _runaway(sim, SimulationError("nan", K.ERR_NAN), {})
+        _runaway(sim, SimulationError("nan", ERR_NAN), {})
 
 
 def test_gg_whole_deposit_relaxation_balances_every_grain():
@@ -184,21 +190,23 @@ def test_gg_whole_deposit_relaxation_balances_every_grain():
     every grain of the deposit balanced to the drop criterion (net force incl. weight
     below gg_force_tol m g): three grains placed at rest in a column, none relaxed, are
     out of balance before and in balance after."""
-    from incline.prepare import protocols as P
+    from incline.dem.deposit import Deposit
+    from incline.prepare import grain_by_grain as GG
+    from incline.prepare.box import grain_masses, substrate_and_sizes
     cfg = PrepareConfig(prep="GG", alpha=10.0, n_grains=N, seed=3, gg_global_rows=0.0)
     rng = np.random.default_rng(cfg.seed)
-    L, (xs, ys, rs, ms), d = P._substrate_and_sizes(cfg, rng)
-    store = P._GrainStore(xs, ys, rs, ms, 3)
+    L, (xs, ys, rs, ms), d = substrate_and_sizes(cfg, rng)
+    store = Deposit(xs, ys, rs, ms, np.ones(len(xs)), L, capacity=3)
     x0 = 0.5 * L
-    m = P.G.masses(d, cfg.size_dist, cfg.d_min, cfg.d_max)
+    m = grain_masses(cfg, d)
     for k in range(3):
         r = 0.5 * d[k]
-        y = P._drop_height(x0, r, store.x[:store.n], store.y[:store.n], store.r[:store.n], L)
+        y = GG.drop_height(x0, r, store.x[:store.n], store.y[:store.n], store.radius[:store.n], L)
         store.add(x0 + 0.01 * k, y + cfg.gg_gap, r, m[k])
-    crit = P.StaticCriterion(cfg.gg_force_tol, 1e-6, cfg.gg_hold_time, check_every=10)
+    crit = GG.drop_criterion(cfg)
 
     def worst_imbalance():
-        sim = store.simulation(np.arange(store.n), np.zeros(store.n, bool), cfg.model(), cfg.alpha, L)
+        sim = store.simulation(cfg.model(), cfg.alpha)
         mob = sim.fixed == 0
         fx, fy, tq = sim.pair_force_check()
         gx, gy = sim.gravity
@@ -206,7 +214,7 @@ def test_gg_whole_deposit_relaxation_balances_every_grain():
         return float(np.max(np.hypot(fx[mob] + w * gx, fy[mob] + w * gy) / w))
 
     assert worst_imbalance() > 0.5            # grains placed at rest, not yet in contact
-    t, steps, wall = P._relax_whole(store, cfg.model(), cfg, crit, L)
+    t, steps, wall = GG.relax_whole(store, cfg, crit)
     assert steps > 0 and t < cfg.gg_max_drop_time
     assert worst_imbalance() < cfg.gg_force_tol
 
@@ -216,3 +224,44 @@ def test_gg_whole_deposit_relaxations_are_counted():
     L = ds.attrs["L"]
     every = max(1, round(0.25 * L / float(np.mean(2 * ds.radius.values[ds.fixed.values == 0]))))
     assert ds.attrs["info_global_relaxations"] == (N - 1) // every
+
+
+def test_prepare_uses_only_the_engine_public_api():
+    """prepare/ imports no private module or name of incline.dem, reads no private
+    attribute of another object (``x._y`` with x not self), and sets no attribute nor
+    array element of an object it does not own (no ``sim.xi = ...``, ``sim.xi[k] = ...``)."""
+    import ast
+    from pathlib import Path
+
+    import incline.prepare
+    root = Path(incline.prepare.__file__).parent
+    bad = []
+    for path in sorted(root.glob("*.py")):
+        tree = ast.parse(path.read_text(), str(path))
+        for node in ast.walk(tree):
+            where = f"{path.name}:{getattr(node, 'lineno', '?')}"
+            private = lambda name: name.startswith("_") and not name.startswith("__")
+            if isinstance(node, ast.ImportFrom):
+                mod = node.module or ""
+                if any(private(p) for p in mod.split(".")):
+                    bad.append(f"{where}: from {mod} import")
+                if "dem" in mod.split("."):
+                    bad += [f"{where}: imports {a.name}" for a in node.names if private(a.name)]
+            elif isinstance(node, ast.Import):
+                bad += [f"{where}: import {a.name}" for a in node.names
+                        if any(private(p) for p in a.name.split("."))]
+            elif isinstance(node, ast.Attribute):
+                base = node.value
+                own = isinstance(base, ast.Name) and base.id in ("self", "cls")
+                if private(node.attr) and not own:
+                    bad.append(f"{where}: reads {ast.unparse(node)}")
+            if isinstance(node, (ast.Assign, ast.AugAssign, ast.AnnAssign)):
+                for t in (node.targets if isinstance(node, ast.Assign) else [node.target]):
+                    for e in (t.elts if isinstance(t, ast.Tuple) else [t]):
+                        while isinstance(e, ast.Subscript):
+                            e = e.value
+                        if isinstance(e, ast.Attribute) and not (
+                                isinstance(e.value, ast.Name) and e.value.id == "self"):
+                            bad.append(f"{where}: sets {ast.unparse(t)}")
+    assert bad == [], bad
+    assert "_kernels" not in "".join(p.read_text() for p in root.glob("*.py"))

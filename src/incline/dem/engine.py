@@ -8,7 +8,12 @@ force -gamma m v and torque -gamma I w act on every mobile grain while it is on.
 relaxation device only: it is switched on by the protocols for the final relaxation (and
 between GG drops), never while a protocol's dynamics matter (rain, flow). Its default
 rate ``GAMMA_RELAX`` (1/time) damps the layer's slow collective "breathing" mode, which
-contact damping alone takes ~10^5 steps to kill (benchmarks/relaxation.py measures it).
+contact damping alone is slow to kill (measured in docs/dem.md: benchmarks/relaxation.py).
+
+Editing a Simulation from outside goes through its public operations (docs/dem.md):
+``set_alpha``, ``set_external_force``, ``springs`` / ``set_springs`` (restoring tangential
+springs), ``with_grains`` / ``subset`` (adding, removing grains), ``refresh`` (after
+positions were edited in place); sub-regions of a packing: ``incline.dem.deposit``.
 
 Static criterion (:class:`StaticCriterion`): checked every ``check_every`` steps; the
 layer is static when, for every mobile grain, |unbalanced force| < force_tol m g,
@@ -28,6 +33,7 @@ import numpy as np
 
 from .. import config as C
 from . import _kernels as K
+from ._kernels import ERR_BOX, ERR_NAN, ERR_OVERLAP  # noqa: F401  (SimulationError.code values)
 from .params import ContactModel
 
 log = logging.getLogger("incline.dem")
@@ -40,8 +46,9 @@ REBUILD_MIN_STEPS = 25
 
 
 class SimulationError(RuntimeError):
-    """A loud failure of the integration (NaN, excessive overlap, grain out of the box);
-    ``code`` is the kernel's error code (``_kernels.ERR_*``)."""
+    """A loud failure of the integration; ``code`` says which: ``ERR_NAN`` (a non-finite
+    position or spin), ``ERR_OVERLAP`` (an overlap beyond ``max_overlap_frac`` of the
+    smaller radius), ``ERR_BOX`` (a grain outside [y_lo, y_hi])."""
 
     def __init__(self, message, code=None):
         super().__init__(message)
@@ -70,8 +77,10 @@ class StaticCriterion:
 class Simulation:
     """A periodic-in-x packing of discs over fixed substrate grains.
 
-    Parameters are in reduced units; ``alpha`` in degrees. Masses default to d^2 (so that
-    <m> = 1 when <d^2> = 1 is not assumed: pass masses explicitly to control it).
+    Positions in the simulation frame, lengths in <d>, masses in <m>, velocities in
+    sqrt(g <d>), spins in sqrt(g/<d>); ``alpha`` in degrees; ``fixed`` 1 for grains that
+    never move. ``y_lo``, ``y_hi``: the box a grain must stay in (default 5 <d> below the
+    lowest grain, 100 <d> above the highest).
     """
 
     def __init__(self, x, y, radius, mass, fixed, L, model: ContactModel, alpha: float,
@@ -151,8 +160,36 @@ class Simulation:
         self._compute_forces(update_history=False)
 
     def set_external_force(self, fx, fy):
+        """External force on each grain (simulation frame, units of <m> g), added to
+        gravity and the contacts from now on."""
         self.extfx = np.ascontiguousarray(fx, dtype=np.float64).copy()
         self.extfy = np.ascontiguousarray(fy, dtype=np.float64).copy()
+        self._compute_forces(update_history=False)
+
+    # ------------------------------------------------------------------ springs
+    def springs(self):
+        """The non-zero tangential springs: (i, j, xi), grain indices i < j, xi the spring
+        elongation (length, along the contact's tangent t = (-n_y, n_x)), in pair order."""
+        keep = self.xi != 0.0
+        return self.pi[keep].copy(), self.pj[keep].copy(), self.xi[keep].copy()
+
+    def set_springs(self, i, j, xi):
+        """Restore tangential springs: pair (i[k], j[k]) (either order) gets elongation
+        xi[k]; every other pair gets none. Pairs beyond the neighbour cut-off (not in
+        contact) are dropped. Pair and net forces are then recomputed without advancing
+        the springs (the state's forces at the present positions and velocities)."""
+        i = np.asarray(i, np.int64)
+        j = np.asarray(j, np.int64)
+        lo, hi = np.minimum(i, j), np.maximum(i, j)
+        order = np.lexsort((hi, lo))
+        self.xi = K.carry_history(lo[order], hi[order],
+                                  np.asarray(xi, np.float64)[order], self.pi, self.pj)
+        self._compute_forces(update_history=False)
+
+    def refresh(self):
+        """After positions were edited in place: rebuild the neighbour lists (springs of
+        pairs still within reach kept) and recompute the forces without advancing springs."""
+        self._rebuild()
         self._compute_forces(update_history=False)
 
     # ------------------------------------------------------------------ lists
@@ -341,8 +378,28 @@ class Simulation:
         np.add.at(tq, c["i"], -self.radius[c["i"]] * c["ft"])
         return fx, fy, tq
 
+    def with_grains(self, x, y, radius, mass, fixed=None):
+        """A new Simulation with grains appended (adding grains): the present grains keep
+        their indices, state and springs, the new ones (positions in the simulation frame,
+        lengths in <d>, masses in <m>; ``fixed`` 0 or 1, default 0) start at rest. Time and
+        step carry over; external forces do not."""
+        x, y, radius, mass = (np.atleast_1d(np.asarray(a, np.float64)) for a in (x, y, radius, mass))
+        k = len(x)
+        fixed = np.zeros(k) if fixed is None else np.broadcast_to(fixed, (k,))
+        z = np.zeros(k)
+        s = Simulation(np.r_[self.x, x], np.r_[self.y, y], np.r_[self.radius, radius],
+                       np.r_[self.mass, mass], np.r_[self.fixed, fixed], self.L, self.model,
+                       self.alpha, np.r_[self.vx, z], np.r_[self.vy, z], np.r_[self.w, z],
+                       self.skin, self.y_lo, self.y_hi, self.max_overlap_frac)
+        s.img[:self.n] = self.img
+        s.time, s.step = self.time, self.step
+        s.set_springs(*self.springs())
+        return s
+
     def subset(self, keep):
-        """A new Simulation of the grains where ``keep`` is True (history of kept pairs kept)."""
+        """A new Simulation of the grains where ``keep`` is True (removing grains): the kept
+        grains are renumbered in order and keep their state and the springs between them.
+        Time and step carry over; external forces do not."""
         keep = np.asarray(keep, bool)
         idx = -np.ones(self.n, np.int64)
         idx[keep] = np.arange(keep.sum())
@@ -351,8 +408,7 @@ class Simulation:
                        self.vy[keep], self.w[keep], self.skin, self.y_lo, self.y_hi,
                        self.max_overlap_frac)
         pk = keep[self.pi] & keep[self.pj]
-        s.xi = K.carry_history(idx[self.pi[pk]], idx[self.pj[pk]], self.xi[pk], s.pi, s.pj)
         s.img = self.img[keep].copy()
         s.time, s.step = self.time, self.step
-        s._compute_forces(update_history=False)
+        s.set_springs(idx[self.pi[pk]], idx[self.pj[pk]], self.xi[pk])
         return s

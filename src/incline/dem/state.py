@@ -13,7 +13,6 @@ import xarray as xr
 
 from ..io import attrs, read_netcdf, write_netcdf
 from ..layer import make_layer_dataset
-from . import _kernels as K
 from .engine import Simulation
 from .params import ContactModel
 
@@ -37,10 +36,10 @@ def state_dataset(sim: Simulation, **extra_attrs) -> xr.Dataset:
     data = {k: ("grain", getattr(sim, k), attrs(u, ln)) for k, (u, ln) in _GRAIN_VARS.items()}
     data["fixed"] = ("grain", sim.fixed.astype(np.int8), attrs("1", "1 for fixed substrate grains"))
     data["img"] = ("grain", sim.img, attrs("1", "periodic image counter along x"))
-    keep = sim.xi != 0.0
-    data["spring_i"] = ("spring", sim.pi[keep], attrs("1", "first grain of a tangential spring"))
-    data["spring_j"] = ("spring", sim.pj[keep], attrs("1", "second grain of a tangential spring"))
-    data["spring_xi"] = ("spring", sim.xi[keep], attrs("length", "tangential spring elongation"))
+    si, sj, sxi = sim.springs()
+    data["spring_i"] = ("spring", si, attrs("1", "first grain of a tangential spring"))
+    data["spring_j"] = ("spring", sj, attrs("1", "second grain of a tangential spring"))
+    data["spring_xi"] = ("spring", sxi, attrs("length", "tangential spring elongation"))
     m = sim.model
     a = dict(kind="incline-dem-state", L=sim.L, alpha=sim.alpha, time=sim.time, step=int(sim.step),
              kn=m.kn, kt_over_kn=m.kt_over_kn, mu=m.mu, restitution=m.restitution,
@@ -67,10 +66,8 @@ def simulation_from_state(ds: xr.Dataset) -> Simulation:
     sim.img[:] = v("img")
     sim.extfx[:] = v("extfx")
     sim.extfy[:] = v("extfy")
-    si, sj = v("spring_i").astype(np.int64), v("spring_j").astype(np.int64)
-    order = np.lexsort((sj, si))
-    sim.xi = K.carry_history(si[order], sj[order], v("spring_xi")[order], sim.pi, sim.pj)
-    sim._compute_forces(update_history=False)   # pair forces for contacts(); net forces restored next
+    # springs, then pair forces for contacts(); the net forces are restored next
+    sim.set_springs(v("spring_i"), v("spring_j"), v("spring_xi"))
     sim.fx[:] = v("fx")
     sim.fy[:] = v("fy")
     sim.tq[:] = v("tq")
@@ -116,11 +113,7 @@ def simulation_from_layer(ds: xr.Dataset) -> Simulation:
                      get("vx"), get("vy"), get("w"), a.get("skin", 0.25), a.get("y_lo"),
                      a.get("y_hi"), a.get("max_overlap_frac", 0.2))
     if "xi" in ds:
-        ci, cj = v("contact_i").astype(np.int64), v("contact_j").astype(np.int64)
-        lo, hi = np.minimum(ci, cj), np.maximum(ci, cj)
-        order = np.lexsort((hi, lo))
-        sim.xi = K.carry_history(lo[order], hi[order], v("xi")[order], sim.pi, sim.pj)
-        sim._compute_forces(update_history=False)
+        sim.set_springs(v("contact_i"), v("contact_j"), v("xi"))
     if "img" in ds:
         sim.img[:] = v("img")
     sim.time = float(a.get("time", 0.0))

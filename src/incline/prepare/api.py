@@ -11,9 +11,10 @@ import numpy as np
 
 from .checkpoint import Checkpoint
 from ..dem.state import layer_dataset
-from ..io import attrs, write_netcdf
+from ..io import write_netcdf
 from .measure import layer_measures
-from .protocols import PROTOCOLS, PrepareConfig
+from .protocols import PROTOCOLS
+from .settings import PrepareConfig
 
 log = logging.getLogger("incline.prepare")
 
@@ -24,11 +25,12 @@ def prepare_layer(cfg: PrepareConfig, checkpoint=None):
     Attributes added to the Layer dataset: the measured h, phi_bulk, phi_layer, Z_bulk,
     outcome, every PrepareConfig field (prefixed ``prep_``), the protocol's own figures
     (``info_*``: e.g. AV flow travel in system lengths), the simulated time and wall time.
+    Variables added: the protocol's own (GG: ``gg_drop_x``, ``gg_drop_y``, each drop's place).
     """
     cfg.validate()
     rng = np.random.default_rng(cfg.seed)
     t0 = _time.perf_counter()
-    sim, outcome, info = PROTOCOLS[cfg.prep](cfg, rng, checkpoint)
+    sim, outcome, info, layer_vars = PROTOCOLS[cfg.prep](cfg, rng, checkpoint)
     wall = _time.perf_counter() - t0
     c = sim.contacts()
     meas = layer_measures(sim.x, sim.y, sim.radius, sim.fixed, sim.L, c["i"], c["j"])
@@ -37,9 +39,8 @@ def prepare_layer(cfg: PrepareConfig, checkpoint=None):
     extra.update(phi_bulk=meas["phi_bulk"], phi_layer=meas["phi_layer"], Z_bulk=meas["Z_bulk"],
                  sim_time=float(sim.time), wall_time=float(wall), n_grains=int(cfg.n_grains))
     ds = layer_dataset(sim, prep=cfg.prep, seed=cfg.seed, outcome=outcome, **extra)
-    if hasattr(sim, "gg_drops"):
-        ds["gg_drop_x"] = ("drop", sim.gg_drops[:, 0], attrs("length", "x of each GG drop, in order"))
-        ds["gg_drop_y"] = ("drop", sim.gg_drops[:, 1], attrs("length", "y of each GG drop, in order"))
+    for name, var in layer_vars.items():
+        ds[name] = var
     log.info("%s alpha=%g seed=%d: %s, h=%.2f phi_bulk=%.3f Z_bulk=%.2f, %.1f s wall",
              cfg.prep, cfg.alpha, cfg.seed, outcome, ds.attrs["h"], meas["phi_bulk"],
              meas["Z_bulk"], wall)

@@ -4,7 +4,7 @@ from __future__ import annotations
 import dataclasses
 import logging
 
-from .protocols import PREPS, PrepareConfig
+from .settings import PREPS, PrepareConfig
 
 
 def _add_options(p):

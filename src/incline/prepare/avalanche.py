@@ -1,0 +1,98 @@
+"""AV, avalanched: an RL-like start (:func:`.rain.rained`) at the steep angle
+``av_flow_alpha``, chosen above alpha_c and low enough for a steady flow (measured choices:
+docs/prepare.md). The flow runs until it is steady - the mean kinetic energy over the last
+``av_steady_window`` time units differs by less than ``av_steady_tol`` (relative) from the
+window before - and the grains' mean displacement along x has reached ``av_flow_lengths``
+system lengths, after at least ``av_min_flow_time`` (an error past ``av_max_flow_time``).
+Then alpha is set abruptly to the target angle and the kinetic energy of the whole system
+is reduced by the global viscous damping -gamma m v, -gamma I w (gamma = gamma_relax)
+applied to every grain for ``av_quench_time``. The damping is then released and the layer
+evolves under its own dynamics, as an RL layer after its rain; the quench switch of
+:mod:`.settle` is armed only after ``release_time`` of own dynamics, so that a layer the
+damping merely slowed down has time to show that it accelerates again; then the common
+quench and release check. max_time counts from the tilt. Simulation frame and reduced
+units of docs/conventions.md (times in sqrt(<d>/g), energies per grain in <m> g <d>).
+"""
+from __future__ import annotations
+
+import logging
+import time as _time
+
+import numpy as np
+
+from ..dem.engine import SimulationError
+from .rain import rained
+from .settings import PrepareConfig
+from .settle import mean_travel, own_dynamics, runaway, settle
+
+log = logging.getLogger("incline.prepare")
+
+
+def prepare_av(cfg: PrepareConfig, rng, ckpt=None):
+    """The AV layer: (Simulation, outcome, info, {}) (see :mod:`.protocols`). Checkpoint
+    stage ``av_flowed`` after the steady flow, before the tilt."""
+    got = ckpt.load_sim("av_flowed") if ckpt else None
+    if got:
+        sim, info, arr = got
+        return _stop(sim, cfg, info, arr["x0"])
+    sim = rained(cfg, rng, cfg.av_flow_alpha)
+    L = sim.L
+    x0 = sim.unwrapped_x()
+    last = _time.monotonic()
+    ke_t, ke = [], []
+    steady = np.nan
+    while True:
+        sim.run(2000 - sim.step % 2000)
+        travel = mean_travel(sim, x0) / L
+        ke_t.append(sim.time)
+        ke.append(sim.kinetic_energy() / cfg.n_grains)
+        if _time.monotonic() - last > 5.0:
+            log.info("AV flow: t %.1f  mean travel %.2f L  KE/grain %.3g", sim.time, travel, ke[-1])
+            last = _time.monotonic()
+        steady = ke_drift(np.array(ke_t), np.array(ke), cfg.av_steady_window)
+        if (travel >= cfg.av_flow_lengths and sim.time >= cfg.av_min_flow_time
+                and abs(steady) < cfg.av_steady_tol):
+            break
+        if sim.time > cfg.av_max_flow_time:
+            raise RuntimeError(
+                f"AV: after {sim.time:.0f} time units at {cfg.av_flow_alpha} deg the flow travelled "
+                f"{travel:.2f} L and its kinetic energy still drifts by {steady:+.1%} per window: "
+                "it is not a steady flow; choose another av_flow_alpha (above alpha_c, below the "
+                "angle where flows accelerate) or a longer av_max_flow_time")
+    info = {"flow_time": sim.time, "flow_travel_L": travel, "flow_ke_per_grain": ke[-1],
+            "flow_ke_drift": steady}
+    if ckpt:
+        ckpt.save_sim("av_flowed", sim, info, {"x0": x0})
+    return _stop(sim, cfg, info, x0)
+
+
+def ke_drift(t, ke, window):
+    """Relative change of the mean kinetic energy between the last two windows of length
+    ``window`` (NaN until two windows exist): the AV steadiness measure."""
+    if t.size == 0 or t[-1] - t[0] < 2 * window:
+        return np.nan
+    last = ke[t > t[-1] - window].mean()
+    prev = ke[(t > t[-1] - 2 * window) & (t <= t[-1] - window)].mean()
+    return float(last / prev - 1.0)
+
+
+def _stop(sim, cfg, info, x0):
+    """Tilt abruptly to alpha; damp the whole system for av_quench_time; release it and let
+    its own dynamics decide (module docstring): static, or flowing at max_time after the tilt."""
+    t_tilt = sim.time
+    t_end = t_tilt + cfg.max_time
+    sim.set_alpha(cfg.alpha)
+    nmob = max(1, int(np.sum(sim.fixed == 0)))
+    try:
+        sim.run(int(round(cfg.av_quench_time / sim.dt)), gamma=cfg.gamma_relax)
+        info["ke_quenched"] = sim.kinetic_energy() / nmob
+        t_armed = sim.time + cfg.release_time
+        own_dynamics(sim, cfg, t_end, "AV", t_armed=t_armed)
+        info["ke_released"] = sim.kinetic_energy() / nmob
+        info["t_switch"] = sim.time - t_tilt
+        outcome = settle(sim, cfg, t_end, "AV", info, own_first=False)
+    except SimulationError as err:
+        outcome = runaway(sim, err, info)
+    info["t_settle"] = sim.time - t_tilt
+    info["mean_travel_L"] = mean_travel(sim, x0) / sim.L
+    return sim, outcome, info, {}

@@ -1,0 +1,175 @@
+"""GG, grain by grain: grains are added one after the other, at rest, at a uniformly random
+x, placed just above (gap ``gg_gap``) the highest grain or substrate disc under them.
+
+Between drops only the grains near the new one are relaxed (the fast ``local`` scheme, an
+``incline.dem.deposit.Deposit`` sub-region): grains within ``gg_active_radius`` of the
+dropped grain move, those in a further shell of ``gg_shell`` are held fixed for the time of
+the drop, the rest is left out; the region is drawn again around the new grain when it
+has moved more than half the active radius, or when a moving grain has moved 0.4 shell
+(it could reach grains left out of the region). The relaxation criterion between drops is
+the static criterion with ``gg_force_tol`` held for ``gg_hold_time``, under a global
+damping ``gg_gamma``, for at most ``gg_max_drop_time`` per drop. A local region never
+passes on the weight it gains to the grains below it, so every ``gg_global_rows`` rows of
+grains (that many times L / <d> drops) the whole deposit is relaxed once under the same
+damping and criterion. After the last drop the whole layer settles like the others
+(:mod:`.settle`). The drops themselves are damped: a dropped grain cannot gather speed
+rolling down the slope, which an undamped deposit allows; the release check tests the
+finished layer, not the deposition. ``gg_scheme="full"`` relaxes the whole layer after
+every drop instead (the slow reference; ``benchmarks/gg_local_vs_full.py`` compares the
+two, docs/prepare.md gives the figures and why the parameters are what they are).
+Simulation frame and reduced units of docs/conventions.md.
+"""
+from __future__ import annotations
+
+import logging
+import math
+import time as _time
+
+import numpy as np
+
+from ..dem.deposit import Deposit
+from ..dem.engine import SimulationError, StaticCriterion
+from ..io import attrs
+from .box import grain_masses, substrate_and_sizes
+from .settings import PrepareConfig
+from .settle import runaway, settle
+
+log = logging.getLogger("incline.prepare")
+
+COUNTERS = ("drop_regions", "drop_unsettled", "global_relaxations", "global_steps",
+            "global_wall")
+
+
+def drop_height(xn, rn, x, y, r, L):
+    """Height of the centre of a disc of radius rn lowered vertically at x = xn until it
+    touches one of the discs (x, y, r) (period L along x); rn (resting on y = 0) if none is
+    under it."""
+    dx = x - xn
+    dx -= L * np.rint(dx / L)
+    close = np.abs(dx) < r + rn
+    if not close.any():
+        return rn
+    return float(np.max(y[close] + np.sqrt((r[close] + rn) ** 2 - dx[close] ** 2)))
+
+
+def drop_criterion(cfg: PrepareConfig) -> StaticCriterion:
+    """The relaxation criterion between drops (gg_force_tol held gg_hold_time)."""
+    return StaticCriterion(cfg.gg_force_tol, 1e-6, cfg.gg_hold_time, check_every=10)
+
+
+def relax_whole(deposit: Deposit, cfg: PrepareConfig, crit: StaticCriterion):
+    """The whole deposit relaxed under the drops' damping and criterion, for at most
+    gg_max_drop_time (``gg_global_rows``): returns (simulated time, steps, wall seconds)."""
+    t0 = _time.perf_counter()
+    sim = deposit.simulation(cfg.model(), cfg.alpha)
+    while sim.time < cfg.gg_max_drop_time:
+        if sim.run(500, gamma=cfg.gg_gamma, criterion=crit)[0] == "static":
+            break
+    deposit.write_back(sim)
+    return sim.time, sim.step, _time.perf_counter() - t0
+
+
+def _relax_drop(deposit: Deposit, g: int, cfg: PrepareConfig, crit: StaticCriterion, stats):
+    """Relax the deposit after grain g was dropped (module docstring): returns (settled,
+    simulated time, steps)."""
+    L = deposit.L
+    model = cfg.model()
+    steps = 0
+    settled = False
+    t_drop = 0.0
+    while not settled and t_drop < cfg.gg_max_drop_time:
+        if cfg.gg_scheme == "full":
+            idx, hold = np.arange(deposit.n), None
+        else:
+            idx, hold = deposit.region(g, cfg.gg_active_radius, cfg.gg_shell)
+        sim = deposit.simulation(model, cfg.alpha, idx, hold)
+        movable = sim.fixed == 0
+        lg = int(np.searchsorted(idx, g))
+        x_start, y_start = sim.x[lg], sim.y[lg]
+        ux0, y0 = sim.unwrapped_x()[movable], sim.y[movable]
+        stats["drop_regions"] += 1
+        while True:
+            status, _ = sim.run(500, gamma=cfg.gg_gamma, criterion=crit)
+            ddx = sim.x[lg] - x_start
+            ddx -= L * np.rint(ddx / L)
+            moved = math.hypot(ddx, sim.y[lg] - y_start)
+            if status == "static":
+                settled = True
+                break
+            if cfg.gg_scheme == "local":
+                spread = np.max(np.hypot(sim.unwrapped_x()[movable] - ux0, sim.y[movable] - y0))
+                if moved > 0.5 * cfg.gg_active_radius or spread > 0.4 * cfg.gg_shell:
+                    break
+            if t_drop + sim.time > cfg.gg_max_drop_time:
+                break
+        t_drop += sim.time
+        steps += sim.step
+        deposit.write_back(sim, idx)
+    return settled, t_drop, steps
+
+
+def prepare_gg(cfg: PrepareConfig, rng, ckpt=None):
+    """The GG layer: (Simulation, outcome, info, drop positions as Layer variables
+    ``gg_drop_x``, ``gg_drop_y``) (see :mod:`.protocols`). Checkpoint stage ``gg_drops``
+    every gg_checkpoint_every drops."""
+    L, (xs, ys, rs, ms), d = substrate_and_sizes(cfg, rng)
+    mass = grain_masses(cfg, d)
+    xdrop = rng.uniform(0.0, L, cfg.n_grains)
+    deposit = Deposit(xs, ys, rs, ms, np.ones(len(xs)), L, capacity=cfg.n_grains)
+    crit = drop_criterion(cfg)
+    stats = {"drop_steps": [], **{k: 0 for k in COUNTERS}}
+    drops = []
+    last = _time.monotonic()
+    t_sim = 0.0
+    k_start = 0
+    global_every = max(1, round(cfg.gg_global_rows * L / float(np.mean(d)))) if cfg.gg_global_rows > 0 else 0
+    got = ckpt.load_arrays("gg_drops") if ckpt else None
+    if got:
+        arr, saved = got
+        deposit.restore(arr)
+        drops = [tuple(p) for p in arr["drops"]]
+        stats = {"drop_steps": list(arr["drop_steps"]), **{k: saved[k] for k in COUNTERS}}
+        t_sim, k_start = saved["t_sim"], saved["k"] + 1
+    for k in range(k_start, cfg.n_grains):
+        rn = 0.5 * d[k]
+        n = deposit.n
+        yn = drop_height(xdrop[k], rn, deposit.x[:n], deposit.y[:n], deposit.radius[:n], L) + cfg.gg_gap
+        g = deposit.add(xdrop[k], yn, rn, mass[k])
+        drops.append((xdrop[k], yn))
+        settled, t_drop, steps = _relax_drop(deposit, g, cfg, crit, stats)
+        if (cfg.gg_scheme == "local" and global_every and (k + 1) % global_every == 0
+                and k + 1 < cfg.n_grains):
+            t_glob, st_glob, wall_glob = relax_whole(deposit, cfg, crit)
+            t_drop += t_glob
+            stats["global_relaxations"] += 1
+            stats["global_steps"] += st_glob
+            stats["global_wall"] += wall_glob
+        t_sim += t_drop
+        if not settled:
+            stats["drop_unsettled"] += 1
+        stats["drop_steps"].append(steps)
+        if ckpt and (k + 1) % cfg.gg_checkpoint_every == 0 and k + 1 < cfg.n_grains:
+            arr = deposit.arrays()
+            arr.update(drops=np.asarray(drops), drop_steps=np.asarray(stats["drop_steps"], np.int64))
+            ckpt.save_arrays("gg_drops", arr, {"k": k, "t_sim": t_sim,
+                                               **{q: stats[q] for q in COUNTERS}})
+        if _time.monotonic() - last > 5.0:
+            log.info("GG: %d / %d grains dropped, simulated time %.1f", k + 1, cfg.n_grains, t_sim)
+            last = _time.monotonic()
+    sim = deposit.simulation(cfg.model(), cfg.alpha)
+    ds = np.asarray(stats["drop_steps"], float)
+    info = {"drop_sim_time": t_sim, "drop_steps_mean": float(ds.mean()), "drop_steps_max": float(ds.max()),
+            "drop_regions": stats["drop_regions"], "drops_unsettled": stats["drop_unsettled"],
+            "global_relaxations": stats["global_relaxations"], "global_steps": stats["global_steps"],
+            "global_wall": stats["global_wall"]}
+    try:
+        outcome = settle(sim, cfg, cfg.max_time, "GG final", info)
+    except SimulationError as err:
+        outcome = runaway(sim, err, info)
+    info["t_settle"] = sim.time
+    drops = np.asarray(drops)
+    layer_vars = {
+        "gg_drop_x": ("drop", drops[:, 0], attrs("length", "x of each GG drop, in order")),
+        "gg_drop_y": ("drop", drops[:, 1], attrs("length", "y of each GG drop, in order")),
+    }
+    return sim, outcome, info, layer_vars

@@ -1,0 +1,134 @@
+"""The settings of a preparation (:class:`PrepareConfig`) and their validation.
+
+Box: period L = sqrt(N a / (phi_guess * aspect)), rounded to 0.01 <d>, with a = pi/4 <d^2>
+the mean grain area and aspect = h/L; phi_guess only sizes the box, h and phi are measured.
+Lengths in <d>, times in sqrt(<d>/g), energies in <m> g <d>, angles in degrees. What each
+field does is said where it is used: settle.py (ke_switch, gamma_relax, release_time,
+max_time), rain.py (rl_*), avalanche.py (av_*), grain_by_grain.py (gg_*).
+"""
+from __future__ import annotations
+
+import dataclasses
+import math
+
+import numpy as np
+
+from .. import config as C
+from ..dem import grains as G
+from ..dem.engine import GAMMA_RELAX, StaticCriterion
+from ..dem.params import ContactModel
+
+PREPS = ("GG", "RL", "AV")
+MIN_THICKNESS = 4.0   # <d>: thinner layers are refused
+
+
+@dataclasses.dataclass
+class PrepareConfig:
+    prep: str = "RL"
+    alpha: float = 0.0
+    n_grains: int = 3600
+    seed: int = 0
+    aspect: float = 1.0 / 6.0
+    phi_guess: float = 0.82
+    size_dist: str = "uniform"
+    d_min: float = C.DEFAULT_D_MIN
+    d_max: float = C.DEFAULT_D_MAX
+    kn: float = C.DEFAULT_KN
+    kt_over_kn: float = C.DEFAULT_KT_OVER_KN
+    mu: float = C.DEFAULT_MU
+    restitution: float = C.DEFAULT_RESTITUTION
+    dt_over_tc: float = C.DEFAULT_DT_OVER_TC
+    force_tol: float = C.STATIC_FORCE_TOL
+    ke_tol: float = C.STATIC_KE_TOL
+    hold_time: float = C.STATIC_HOLD_TIME
+    gamma_relax: float = GAMMA_RELAX
+    ke_switch: float = 1e-4
+    max_time: float = 1000.0
+    rl_pitch: float = 1.25
+    rl_y0: float = 1.5
+    av_flow_alpha: float = 20.0
+    av_steady_window: float = 20.0
+    av_steady_tol: float = 0.05
+    av_flow_lengths: float = 3.0
+    av_min_flow_time: float = 20.0
+    av_max_flow_time: float = 2000.0
+    av_quench_time: float = 10.0
+    release_time: float = 20.0
+    gg_gap: float = 0.01
+    gg_active_radius: float = 4.0
+    gg_shell: float = 2.5
+    gg_force_tol: float = 1e-2
+    gg_gamma: float = 2.0
+    gg_hold_time: float = 0.2
+    gg_max_drop_time: float = 50.0
+    gg_scheme: str = "local"
+    gg_global_rows: float = 0.25
+    gg_checkpoint_every: int = 200
+
+    def validate(self):
+        """One clear error naming the field and its allowed range, before any simulation."""
+        def bad(field, val, rng):
+            raise ValueError(f"prepare: {field} = {val!r} is outside the allowed range {rng}")
+        if self.prep not in PREPS:
+            bad("prep", self.prep, f"one of {PREPS}")
+        if not (0.0 <= self.alpha < 45.0):
+            bad("alpha", self.alpha, "[0, 45) degrees")
+        if not (isinstance(self.n_grains, (int, np.integer)) and self.n_grains >= 1):
+            bad("n_grains", self.n_grains, "integers >= 1")
+        if not (0.01 <= self.aspect <= 10):
+            bad("aspect", self.aspect, "[0.01, 10] (h/L)")
+        if not (0.3 <= self.phi_guess <= 0.9):
+            bad("phi_guess", self.phi_guess, "[0.3, 0.9]")
+        if not (self.av_flow_alpha > 0 and self.av_flow_alpha < 60):
+            bad("av_flow_alpha", self.av_flow_alpha, "(0, 60) degrees")
+        if self.gg_scheme not in ("local", "full"):
+            bad("gg_scheme", self.gg_scheme, "'local' or 'full'")
+        if not (self.gg_global_rows >= 0 and math.isfinite(self.gg_global_rows)):
+            bad("gg_global_rows", self.gg_global_rows, ">= 0 (0: no whole-layer relaxation)")
+        for f in ("max_time", "gamma_relax", "ke_switch", "rl_pitch", "av_flow_lengths",
+                  "gg_gap", "gg_active_radius", "gg_shell", "gg_force_tol", "gg_hold_time",
+                  "gg_gamma", "av_steady_window", "av_steady_tol", "av_quench_time",
+                  "release_time"):
+            v = getattr(self, f)
+            if not (v > 0 and math.isfinite(v)):
+                bad(f, v, "> 0")
+        # the least a layer needs: (AV: damped quench + release before the switch) + check
+        need = self.release_time * (2 if self.prep == "AV" else 1) + (
+            self.av_quench_time if self.prep == "AV" else 0.0)
+        if need >= self.max_time:
+            bad("max_time", self.max_time,
+                f"> {need:g} (the release check{', the AV quench and release' if self.prep == 'AV' else ''}"
+                " must fit in it)")
+        if self.rl_pitch <= self.d_max:
+            bad("rl_pitch", self.rl_pitch, f"> d_max = {self.d_max} (grains must not touch)")
+        G.check_distribution(self.size_dist, self.d_min, self.d_max)
+        self.model()  # validates the contact inputs
+        StaticCriterion(self.force_tol, self.ke_tol, self.hold_time)
+        h_est = self.aspect * self.period()
+        if h_est < MIN_THICKNESS:
+            raise ValueError(
+                f"prepare: n_grains = {self.n_grains} with aspect = {self.aspect:.3g} gives a layer "
+                f"about {h_est:.2f} <d> thick; it must be at least {MIN_THICKNESS} <d> "
+                f"(n_grains >= {math.ceil(self.min_grains())} at this aspect)")
+
+    def model(self) -> ContactModel:
+        """The contact model of these settings."""
+        return ContactModel(kn=self.kn, kt_over_kn=self.kt_over_kn, mu=self.mu,
+                            restitution=self.restitution, dt_over_tc=self.dt_over_tc)
+
+    def grain_area(self) -> float:
+        """Mean grain area pi/4 <d^2> of the size distribution, in <d>^2."""
+        return math.pi / 4.0 * G.second_moment(self.size_dist, self.d_min, self.d_max)
+
+    def period(self) -> float:
+        """The box period L (module docstring), in <d>."""
+        return round(math.sqrt(self.n_grains * self.grain_area() / (self.phi_guess * self.aspect)), 2)
+
+    def min_grains(self) -> float:
+        """The least n_grains whose estimated thickness aspect * L reaches MIN_THICKNESS."""
+        # h_est = aspect * L >= MIN  <=>  N >= MIN^2 phi / (aspect a)
+        return MIN_THICKNESS ** 2 * self.phi_guess / (self.aspect * self.grain_area())
+
+    def criterion(self) -> StaticCriterion:
+        """The static criterion a finished layer must meet."""
+        return StaticCriterion(self.force_tol, self.ke_tol, self.hold_time)
