@@ -86,8 +86,10 @@ def test_momentum_along_x_conserved_in_a_free_periodic_system():
     sim = Simulation(x, y, d / 2, d ** 2, np.zeros(n), L, m, 0.0, vx=rng.normal(0, 2, n),
                      vy=rng.normal(0, 2, n), w=rng.normal(0, 2, n), y_lo=-1e9, y_hi=1e9)
     p0 = np.sum(sim.mass * sim.vx)
+    vx0 = sim.vx.copy()
     sim.run(5000)
-    assert sim.contacts()["i"].size > 0 or sim.n_rebuilds > 0
+    # the grains collided (gravity acts along y only: vx changes only in collisions)
+    assert np.max(np.abs(sim.vx - vx0)) > 0.5
     assert abs(np.sum(sim.mass * sim.vx) - p0) < 1e-12 * np.sum(sim.mass * np.abs(sim.vx))
 
 
