@@ -35,6 +35,7 @@ from __future__ import annotations
 import numpy as np
 import xarray as xr
 
+from ..contact_law import beyond_cone, on_cone
 from ..io import attrs
 from ..layer import validate_layer
 from . import angles, defaults
@@ -112,7 +113,7 @@ def _bulk_limits(net: Network, p):
 def _compute(net: Network, p) -> dict:
     mob = net.mobile
     mobil = mobilisation(net)
-    over = mobil > 1.0 + defaults.MOBILISATION_TOL
+    over = beyond_cone(net.fn, net.ft, net.mu, defaults.MOBILISATION_TOL)
     if np.any(over):
         c = int(net.index[np.argmax(mobil)])
         raise ValueError(f"{int(over.sum())} contact(s) exceed the Coulomb limit by more than "
@@ -123,7 +124,7 @@ def _compute(net: Network, p) -> dict:
     tc, yc = contact_points(net)
     w = bulk_g[net.ci].astype(float) + bulk_g[net.cj]     # bulk grains of each contact
     bulk_c = w > 0
-    sliding = mobil >= 1.0 - p["epsilon"]
+    sliding = on_cone(net.fn, net.ft, net.mu, p["epsilon"])     # quasi-sliding (fn > 0)
     res = {}
 
     # packing fraction and coordination

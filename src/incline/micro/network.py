@@ -20,6 +20,7 @@ from dataclasses import dataclass
 import numpy as np
 import xarray as xr
 
+from .. import contact_law
 from ..layer import surface_and_base
 from . import defaults
 
@@ -138,8 +139,8 @@ def coordination(net: Network, keep=None) -> np.ndarray:
 
 
 def mobilisation(net: Network) -> np.ndarray:
-    """|ft| / (mu fn) of each network contact."""
-    return np.abs(net.ft) / (net.mu * net.fn)
+    """|ft| / (mu fn) of each network contact (:func:`incline.contact_law.mobilisation`)."""
+    return contact_law.mobilisation(net.fn, net.ft, net.mu)
 
 
 def load_along_gravity(net: Network) -> np.ndarray:
