@@ -111,8 +111,8 @@ def test_force_difference_pairs_contacts_across_states():
     """A contact stored the other way round (j, i) is the same contact with the opposite
     force; one present in one state only counts as zero force in the other; the geometry
     is the baseline's."""
-    from incline.response.api import _force_difference
     from incline.response.coarse import tn_components
+    from incline.response.dynamic import force_difference
     base = {"x": np.array([0.0, 0.0, 1.0]), "y": np.array([0.0, 1.0, 1.0]),
             "contact_i": np.array([0, 1]), "contact_j": np.array([1, 2]),
             "nx": np.array([0.0, 1.0]), "ny": np.array([1.0, 0.0]),
@@ -121,7 +121,7 @@ def test_force_difference_pairs_contacts_across_states():
              "contact_i": np.array([1, 0]), "contact_j": np.array([0, 2]),
              "nx": np.array([0.0, 0.7071067811865476]), "ny": np.array([-1.0, 0.7071067811865476]),
              "fn": np.array([1.5, 0.5]), "ft": np.array([0.25, 0.0])}
-    c, (dt, dn) = _force_difference(base, after, ys=2.0, L=10.0)
+    c, (dt, dn) = force_difference(base, after, ys=2.0, L=10.0)
     # pairs sorted: (0, 1), (0, 2), (1, 2); force of the lower index on the higher
     # (0, 1): after, 1 on 0 is 1.5 (0, -1) + 0.25 (1, 0), so 0 on 1 is (-0.25, 1.5)
     ex = np.array([-0.25 - 0.0, 0.5 * 0.7071067811865476, 0.0 - 2.0])
@@ -138,7 +138,58 @@ def test_dynamic_sum_rules(dynamic):
     th = np.deg2rad(THETAS)
     np.testing.assert_allclose(dynamic.sum_nn.values, np.broadcast_to(np.cos(th), (6, 2)), atol=0.01)
     np.testing.assert_allclose(dynamic.sum_tn.values, np.broadcast_to(np.sin(th), (6, 2)), atol=0.01)
-    assert (dynamic.static.values == 1).all() and (dynamic.n_slid.values >= 0).all()
+    assert (dynamic.static.values == 1).all()
+
+
+def _pocket(kn=1000.0, mu=0.5):
+    """A grain (2) resting on two fixed ones (0, 1), branch vectors at 60 deg from the
+    horizontal, with the DEM's own overlaps for its weight: fn = 1 / (2 sin 60) on each
+    contact, ft = 0."""
+    from incline.layer import make_layer_dataset
+    fn0 = 1.0 / np.sqrt(3.0)
+    d = 1.0 - fn0 / kn                      # centre distance: overlap fn0 / kn
+    c, s = 0.5, np.sqrt(3) / 2
+    x = np.array([5.0 - d * c, 5.0 + d * c, 5.0]); y = np.array([0.0, 0.0, d * s])
+    ci, cj = np.array([0, 1]), np.array([2, 2])
+    lx = x[cj] - x[ci]; ly = y[cj] - y[ci]
+    return make_layer_dataset(x, y, np.full(3, 0.5), np.ones(3), np.array([1, 1, 0]), ci, cj,
+                              lx / d, ly / d, np.array([fn0, fn0]), np.zeros(2), alpha=0,
+                              mu=mu, kn=kn, kt=0.5 * kn, L=20.0, dt=1e-3, seed=0,
+                              prep="hand", outcome="static")
+
+
+def test_pocket_relaxation_against_the_coulomb_cone():
+    """A grain in a pocket pushed at theta = 60: below the load at which its first contact
+    reaches the Coulomb cone, the DEM relaxation is the linear (= incremental) response and
+    no contact slides, opens or closes; above it the linear response breaks the Coulomb
+    condition on that contact, the incremental path slides it, and the relaxed DEM state is
+    Coulomb-admissible, away from the linear answer."""
+    from incline.response.dynamic import respond_dynamic, response_criterion
+    from incline.response.incremental import path_loads
+    from incline.response.linear import LinearResponse
+    ds = _pocket()
+    mu = ds.attrs["mu"]
+    lr = LinearResponse(ds, eps=0.0)
+    for F0, slides in ((0.2, False), (0.8, True)):
+        lin, _, _ = lr.point_loads([2], [60.0], F0)
+        path, _, info = path_loads(lr, [2], [60.0], F0)
+        fn_l, ft_l = lr.fn + lin["dfn_spring"][0, 0], lr.ft + lin["dft_spring"][0, 0]
+        st = respond_dynamic(ds, [2], [60.0], F0, ramp_time=20.0)[0][0]
+        order = np.argsort(st["contact_i"])
+        assert list(zip(st["contact_i"][order], st["contact_j"][order])) == [(0, 2), (1, 2)]
+        fn_d, ft_d = st["fn"][order], st["ft"][order]
+        assert st["diagnostics"]["static"] == 1 and st["diagnostics"]["n_opened"] == 0
+        assert info["status"][0, 0] == 0 and info["n_slid"][0, 0] == int(slides)
+        assert (np.abs(ft_d) <= mu * fn_d).all()
+        tol = 2 * response_criterion(ds, None, F0).force_tol    # the relaxation's criterion
+        if not slides:
+            assert st["diagnostics"]["n_slid"] == 0 and st["diagnostics"]["n_closed"] == 0
+            assert (np.abs(ft_l) < mu * fn_l).all()
+            np.testing.assert_allclose(fn_d, fn_l, rtol=0, atol=tol)
+            np.testing.assert_allclose(ft_d, ft_l, rtol=0, atol=tol)
+        else:
+            assert np.abs(ft_l[0]) > mu * fn_l[0]       # the linear answer is not admissible
+            assert np.abs(ft_d - ft_l).max() > 10 * tol
 
 
 def test_incremental_path_is_the_quasi_static_dem_response(layer):

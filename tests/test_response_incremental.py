@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from incline.layer import make_layer_dataset
-from incline.response.incremental import BaseSolver, initial_state, path_response
+from incline.response.incremental import BaseSolver, initial_state, path_loads, path_response
 from incline.response.linear import ContactState, LinearResponse
 from incline.response.synthetic import jittered_packing
 
@@ -91,7 +91,7 @@ def test_equals_the_linear_response_when_nothing_reaches_the_cone():
     lr = LinearResponse(ds, eps=0.0)
     g = np.flatnonzero(lr.dof >= 0)[-2:]
     a, _, _ = lr.point_loads(g, [0.0, 30.0], 0.01)
-    b, _, info = lr.point_loads(g, [0.0, 30.0], 0.01, incremental=True)
+    b, _, info = path_loads(lr, g, [0.0, 30.0], 0.01)
     assert (info["events"] == 0).all() and (info["status"] == 0).all()
     np.testing.assert_allclose(b["dfn"], a["dfn"], rtol=0, atol=1e-10 * np.abs(a["dfn"]).max())
     np.testing.assert_allclose(b["dft"], a["dft"], rtol=0, atol=1e-10 * np.abs(a["dft"]).max())

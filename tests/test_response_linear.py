@@ -187,13 +187,14 @@ def test_many_quasi_sliding_contacts_are_flagged(caplog):
     above QUASI_SLIDING_WARN (where it was measured to depart from the DEM)."""
     import logging
     from incline.config import QUASI_SLIDING_EPS
-    from incline.response.api import QUASI_SLIDING_WARN, respond
+    from incline.response.api import respond
+    from incline.response.linear import QUASI_SLIDING_WARN
     from incline.response.loads import choose_load_grains
     from incline.response.synthetic import jittered_packing
     for frac, warned in ((0.0, False), (0.1, True)):
         ds = jittered_packing(20, 8, seed=1, frac_sliding=frac)
         caplog.clear()
-        with caplog.at_level(logging.WARNING, logger="incline.response.api"):
+        with caplog.at_level(logging.WARNING, logger="incline.response.linear"):
             out = respond(ds, [0.0], load_grains=choose_load_grains(ds, 1, 0))
         got = out.attrs["quasi_sliding_fraction"]
         mob = np.abs(ds.ft.values) / (ds.attrs["mu"] * ds.fn.values)

@@ -1,7 +1,5 @@
 """Bottom profiles: sum rules (hand-built force field, linear response), symmetry, the
 Profiles dataset, the command line, the dynamic contract."""
-import sys
-import types
 
 import numpy as np
 import pytest
@@ -172,44 +170,38 @@ def test_cli_load_depth_options(tmp_path, packing, opts, rule):
         assert (load_depths(packing)[r.load_grain.values] <= 1.0).all()
 
 
-def test_dynamic_missing_is_a_clear_error(monkeypatch, packing):
-    monkeypatch.setitem(sys.modules, "incline.response.dynamic", None)
-    with pytest.raises(NotImplementedError, match="dynamic"):
-        respond(packing, [0.0], 2, method="dynamic")
-
-
-@pytest.mark.parametrize("form,baseline", [("forces", "static"), ("state", "static"), ("state", "relaxed")])
-def test_dynamic_contract(monkeypatch, packing, form, baseline):
-    """A stand-in relaxation that returns the linear answer must give the linear profiles,
-    through either form of the contract."""
+@pytest.mark.parametrize("baseline,geometry", [("static", "baseline"), ("relaxed", "baseline"),
+                                               ("static", "own")])
+def test_dynamic_post_processing(monkeypatch, packing, baseline, geometry):
+    """A stand-in relaxation whose states carry the linear answer (same positions, forces
+    plus the linear changes) must give the linear profiles, for either baseline and
+    either geometry of the dynamic method."""
+    from incline.response import dynamic
     from incline.response.linear import LinearResponse
     lr = LinearResponse(packing)
 
-    def respond_dynamic(ds, load_grains, thetas, F0):
+    def respond_dynamic(ds, load_grains, thetas, F0, **kw):
         ch, _, _ = lr.point_loads(load_grains, thetas, F0)
         out = []
         for g in range(len(load_grains)):
             row = []
             for m in range(len(thetas)):
-                dfn, dft = ch["dfn"][g, m], ch["dft"][g, m]
-                if form == "forces":
-                    row.append({"dfn": dfn, "dft": dft, "diagnostics": {"n_slid": 2}})
-                else:
-                    st = {k: ds[k].values for k in ("x", "y", "contact_i", "contact_j", "nx", "ny")}
-                    st.update(fn=ds.fn.values + dfn, ft=ds.ft.values + dft)
-                    row.append(st)
+                st = {k: ds[k].values for k in ("x", "y", "contact_i", "contact_j", "nx", "ny")}
+                st.update(fn=ds.fn.values + ch["dfn"][g, m], ft=ds.ft.values + ch["dft"][g, m])
+                row.append(st)
             out.append(row)
         return out
 
-    monkeypatch.setitem(sys.modules, "incline.response.dynamic",
-                        types.SimpleNamespace(respond_dynamic=respond_dynamic))
-    d = respond(packing, [0.0, 60.0], 2, method="dynamic", seed=4, dynamic_baseline=baseline)
+    monkeypatch.setattr(dynamic, "respond_dynamic", respond_dynamic)
+    d = respond(packing, [0.0, 60.0], 2, method="dynamic", seed=4, dynamic_baseline=baseline,
+                dynamic_geometry=geometry)
     lin = respond(packing, [0.0, 60.0], 2, method="linear", seed=4)
-    # "state": after minus before of stresses ~ 10 <m> g / <d>, round-off ~ 1e-14 of those
+    # after minus before of stresses ~ 10 <m> g / <d>, round-off ~ 1e-14 of those
     np.testing.assert_allclose(d.sigma.values, lin.sigma.values, atol=1e-10)
     np.testing.assert_allclose(d.sum_nn.values, lin.sum_nn.values, atol=1e-10)
     assert d.attrs["method"] == "dynamic" and d.attrs["dynamic_baseline"] == baseline
-    assert (d.n_slid.values == (2 if form == "forces" else -1)).all()
+    assert d.attrs["dynamic_geometry"] == geometry
+    assert (d.n_slid.values == -1).all()          # the stand-in reports no diagnostics
 
 
 def test_full_field_and_stored_forces(packing):

@@ -3,6 +3,7 @@ from __future__ import annotations
 
 from ..config import COARSE_GRAINING_W, F0
 from .loads import DEFAULT_N_LOADS, LOAD_DEPTH_MAX, LOAD_DEPTH_MIN
+from .methods import METHODS
 from .profiles import STRIP_B
 
 
@@ -50,7 +51,7 @@ def register(sub):
     p.add_argument("--surface-tol", type=float, default=None,
                    help="load grains in the top layer instead: top within this of the highest "
                         "top of their bin, <d> (the former rule; e.g. 0.5)")
-    p.add_argument("--method", choices=["linear", "incremental", "dynamic"], default="linear",
+    p.add_argument("--method", choices=METHODS, default="linear",
                    help="linear: one solve, the infinitesimal-load response; incremental: the "
                         "quasi-static Coulomb path to F0 (contacts reach the cone, stick "
                         "again, open), the DEM's slowly loaded response; dynamic: the DEM "

@@ -1,37 +1,43 @@
-"""Overload response by dynamic relaxation (the paper's method), on the DEM engine.
+"""Overload response by dynamic relaxation (the paper's method), on the DEM engine; the
+method ``"dynamic"`` (:class:`DynamicSolver`).
 
-The static layer is first relaxed once more, unloaded, to a tighter criterion: every
-mobile grain's unbalanced force below ``RESPONSE_TOL min(1, |F0|) / N_mobile`` of its weight (and the
-same for torques, KE below 1e-12), so that the residual forces of the whole layer add up
-to at most ~RESPONSE_TOL <m> g: with the layer criterion alone (1e-4 per grain) a
-3600-grain layer's residuals add up to ~0.1 <m> g, 10 % of F0, which the difference of
-two states would count as response. For each load grain and angle theta, the DEM restarts
-from that relaxed baseline (positions, springs), a constant force F0 (sin theta, -cos theta) in the simulation frame (that is
+The static layer is first relaxed once more, unloaded, to a tighter criterion
+(:func:`response_criterion`): every mobile grain's unbalanced force below
+``RESPONSE_TOL min(1, |F0|) / N_mobile`` of its weight (and the same for torques, KE below
+1e-12), so that the residual forces of the whole layer add up to at most ~RESPONSE_TOL
+<m> g, which the difference of two states would otherwise count as response (with the
+layer criterion alone they add up to of order N times its per-grain tolerance). For each
+load grain and angle theta, the DEM restarts from that relaxed baseline (positions,
+springs), a constant force F0 (sin theta, -cos theta) in the simulation frame (that is
 F0 (sin theta t_hat + cos theta n_hat)) is applied at the grain's centre, and the layer
 is relaxed to the DEM's static criterion under the global relaxation damping
 (``incline.dem.engine.GAMMA_RELAX``; it changes the path, not the equilibrium reached,
-in this linear, reversible regime). The response is the state after minus before.
+in the linear, reversible regime).
 
 The force is applied at once by default, as in the paper. With ``ramp_time`` T > 0 it
 grows instead in ``ramp_steps`` equal steps over T (damped as above), then the relaxation
-follows: a quasi-static loading, with no dynamic overshoot. Measured
-(``benchmarks/response_crosscheck.py``, worst load, % of the sigma_nn peak): on a 300-grain
-RL layer T = 20 lowered the dynamic-linear gap at theta = -60 / 60 from 6.6 / 9.2 % to
-2.8 / 6.7 % (T = 50 and 100 gave the same as 20); on a 900-grain RL layer it did not
-(7.6-12.6 % at once, 8.7-14.2 % ramped), nor the DEM's own F0 vs F0/2 gap. The per-load
-gap at F0 = 1 <m> g is the DEM's own nonlinearity (contacts near the load that slide),
-not an overshoot: at F0 = 0.1 the same loads agree to 1.7-6.3 %, see docs/response.md.
-The ramped relaxation is the quasi-static response that :mod:`.incremental` follows
-(per load within 0.4 % in 90 % of 264 loads at N = 900); near alpha_c the load applied at
-once differs from it (GG at 23 deg, N = 900: means 2.9-6.8 %), by the overshoot.
+follows: a quasi-static loading, with no dynamic overshoot, the response that
+:mod:`.incremental` follows. docs/response.md compares the two loadings with the linear
+and incremental methods.
 
 Diagnostics per (load, theta), against the relaxed baseline: ``n_opened`` (its contacts
 no longer in contact after), ``n_closed`` (new contacts after), ``n_slid`` (contacts below
-the Coulomb limit in the baseline that were at it, to ``SLIDE_TOL``, at some instant of the
-relaxation: sampled every ``SLIP_SAMPLE`` steps and at the end; a contact that slides and
-then unloads a little is counted, which a look at the final state alone would miss),
-``steps`` (DEM steps of the relaxation), ``static`` (1 if the criterion was met within
-``max_time``).
+the Coulomb limit in the baseline that were at it, :func:`incline.contact_law.on_cone` to
+``RELAXATION_SLIDING_TOL``, at some instant of the relaxation: sampled every
+``SLIP_SAMPLE`` steps and at the end; a contact that slides and then unloads a little is
+counted, which a look at the final state alone would miss), ``steps`` (DEM steps of the
+relaxation), ``static`` (1 if the criterion was met within ``max_time``).
+
+The response (:class:`DynamicSolver`) is the relaxed state minus a baseline
+(``dynamic_baseline``): ``"relaxed"`` (default) the layer relaxed once more without load
+under the same criterion, so that the part of the prepared layer's residual imbalance that
+the relaxation removes is not counted as response; ``"static"`` the static layer itself.
+How it is coarse-grained (``dynamic_geometry``): ``"baseline"`` (default) the change of
+every contact force (after minus before; a contact present in one state only counts as zero
+force in the other) on the baseline's geometry, as the linear response gives it (the
+paper's "difference of the contact forces after and before"); ``"own"`` the stress after
+minus the stress before, each with its own geometry (it also counts the static forces times
+the change of the branch vectors, a term of order f_static / kn per contact).
 """
 from __future__ import annotations
 
@@ -39,10 +45,15 @@ import math
 
 import numpy as np
 
+from ..contact_law import RELAXATION_SLIDING_TOL, on_cone
 from ..dem.engine import GAMMA_RELAX, StaticCriterion
-from ..dem.state import simulation_from_layer
+from ..dem.state import simulation_from_layer, simulation_from_state, state_dataset
+from .coarse import Contacts, force_vectors, tn_components
+from .solver import Block, ForceChanges, ResponseOptions
 
-SLIDE_TOL = 1e-9
+BASELINES = ("static", "relaxed")
+GEOMETRIES = ("baseline", "own")
+DYNAMIC_COUNTS = ("n_opened", "n_closed", "n_slid", "steps", "static")
 SLIP_SAMPLE = 250     # DEM steps between two looks for contacts at the Coulomb limit
 RAMP_TIME = 0.0      # sqrt(<d>/g): default ramp of the load (0: applied at once, the paper's way)
 RAMP_STEPS = 20      # equal force increments of the ramp
@@ -75,7 +86,12 @@ def _pairs(i, j):
 
 def respond_dynamic(layer_ds, load_grains, thetas, F0, max_time=200.0, gamma=GAMMA_RELAX,
                     force_tol=None, ramp_time=None, ramp_steps=RAMP_STEPS, **_ignored):
-    """Relaxed states for every (load grain, theta); see the module docstring."""
+    """Relaxed states for every (load grain, theta) (module docstring): ``result[g][m]``
+    for ``load_grains[g]`` and ``thetas[m]`` (degrees) is a dict of the grain positions
+    ``x``, ``y`` and the contacts ``contact_i``, ``contact_j``, ``nx``, ``ny``, ``fn``,
+    ``ft`` after (Layer meaning), and ``diagnostics`` (``DYNAMIC_COUNTS``). ``max_time``
+    (sqrt(<d>/g)) bounds each relaxation, ``force_tol`` (<m> g) overrides the criterion's
+    per-grain force tolerance."""
     a = layer_ds.attrs
     ramp_time = RAMP_TIME if ramp_time is None else float(ramp_time)
     if not (ramp_time >= 0 and math.isfinite(ramp_time)):
@@ -134,11 +150,125 @@ def respond_dynamic(layer_ds, load_grains, thetas, F0, max_time=200.0, gamma=GAM
 
 def _copy(sim):
     """An independent copy of a Simulation (same state, same springs)."""
-    from ..dem.state import simulation_from_state, state_dataset
     return simulation_from_state(state_dataset(sim))
 
 
 def _at_limit(i, j, fn, ft, mu):
-    """Pairs (low, high index) whose contact is loaded at the Coulomb limit (to SLIDE_TOL)."""
-    on = (fn > 0) & (np.abs(ft) >= (1 - SLIDE_TOL) * mu * fn)
+    """Pairs (low, high index) whose contact is loaded at the Coulomb limit (to
+    RELAXATION_SLIDING_TOL)."""
+    on = (fn > 0) & on_cone(fn, ft, mu, RELAXATION_SLIDING_TOL)
     return _pairs(np.asarray(i)[on], np.asarray(j)[on])
+
+
+def _field(state, k):
+    """Array ``k`` of a relaxed state (a mapping of arrays or a Layer-like Dataset)."""
+    v = state[k]
+    return np.asarray(v.values if hasattr(v, "values") else v)
+
+
+def state_contacts(state, ys, L):
+    """(Contacts, (f_t, f_n)) of a state: its contact geometry (depth below ``ys``, period
+    ``L``, <d>) and the force of i on j per contact (<m> g, (t, n) frame)."""
+    c = Contacts.from_arrays(_field(state, "x"), _field(state, "y"), _field(state, "contact_i"),
+                             _field(state, "contact_j"), L, ys)
+    fx, fy = force_vectors(_field(state, "nx"), _field(state, "ny"), _field(state, "fn"),
+                           _field(state, "ft"))
+    return c, tn_components(fx, fy)
+
+
+def pair_forces(state):
+    """Contacts of a state keyed ``lo * n + hi`` (sorted), with the force of grain lo on
+    grain hi, simulation frame: (keys, fx, fy)."""
+    i = _field(state, "contact_i").astype(np.int64)
+    j = _field(state, "contact_j").astype(np.int64)
+    fx, fy = force_vectors(_field(state, "nx"), _field(state, "ny"), _field(state, "fn"),
+                           _field(state, "ft"))
+    sgn = np.where(i < j, 1.0, -1.0)
+    key = np.minimum(i, j) * _field(state, "x").size + np.maximum(i, j)
+    o = np.argsort(key, kind="stable")
+    return key[o], (sgn * fx)[o], (sgn * fy)[o]
+
+
+def force_difference(base_state, state, ys, L, base_pairs=None):
+    """Change of every contact force from ``base_state`` to ``state`` (a contact absent
+    from one counts as zero force there), on the geometry of ``base_state``: the union of
+    the two states' contacts, with the baseline positions. ``base_pairs``: the baseline's
+    :func:`pair_forces`, when already known. Returns (Contacts, (d_t, d_n))."""
+    k0, fx0, fy0 = pair_forces(base_state) if base_pairs is None else base_pairs
+    k1, fx1, fy1 = pair_forces(state)
+    keys = np.union1d(k0, k1)
+    dfx = np.zeros(keys.size); dfy = np.zeros(keys.size)
+    a, b = np.searchsorted(keys, k1), np.searchsorted(keys, k0)
+    dfx[a] += fx1; dfy[a] += fy1
+    dfx[b] -= fx0; dfy[b] -= fy0
+    n = _field(base_state, "x").size
+    c = Contacts.from_arrays(_field(base_state, "x"), _field(base_state, "y"), keys // n,
+                             keys % n, L, ys)
+    return c, tn_components(dfx, dfy)
+
+
+_COUNT_NAMES = {"n_opened": "contacts opened during the relaxation",
+                "n_closed": "contacts closed during the relaxation",
+                "n_slid": "contacts that reached the Coulomb limit during the relaxation",
+                "steps": "DEM steps of the relaxation",
+                "static": "1 if the relaxation met the static criterion"}
+
+
+class DynamicSolver:
+    """Method ``"dynamic"``: relaxed states of :func:`respond_dynamic` minus a baseline
+    (module docstring), with the options ``dynamic_baseline``, ``dynamic_geometry`` and
+    ``relaxation`` (keyword arguments of :func:`respond_dynamic`; without ``force_tol``
+    the criterion of :func:`response_criterion` for the overload, which the unloaded
+    baseline is relaxed to as well)."""
+    name = "dynamic"
+
+    def __init__(self, layer_ds, options: ResponseOptions):
+        if options.dynamic_baseline not in BASELINES:
+            raise ValueError(f"dynamic_baseline must be 'static' or 'relaxed', got "
+                             f"{options.dynamic_baseline!r}")
+        if options.dynamic_geometry not in GEOMETRIES:
+            raise ValueError(f"dynamic_geometry must be one of {GEOMETRIES}, got "
+                             f"{options.dynamic_geometry!r}")
+        self.ds = layer_ds
+        self.options = options
+
+    def point_loads(self, load_grains, thetas, F0) -> ForceChanges:
+        ds, opt = self.ds, self.options
+        ys = float(ds.attrs["y_surface"]); L = float(ds.attrs["L"])
+        kw = dict(opt.relaxation)
+        ramp = kw.get("ramp_time")           # checked by respond_dynamic
+        if kw.get("force_tol") is None:
+            # the baseline (F0 = 0) must be relaxed to the loads' criterion, which scales with F0
+            kw["force_tol"] = response_criterion(ds, None, F0).force_tol
+        own = opt.dynamic_geometry == "own"
+        base_state = ds
+        base = (Contacts.from_layer(ds),
+                tn_components(*force_vectors(ds["nx"].values, ds["ny"].values,
+                                             ds["fn"].values, ds["ft"].values)))
+        if opt.dynamic_baseline == "relaxed":
+            base_state = respond_dynamic(ds, load_grains[:1], [0.0], 0.0, **kw)[0][0]
+            base = state_contacts(base_state, ys, L)
+        res = respond_dynamic(ds, load_grains, thetas, F0, **kw)
+        base_pairs = None if own else pair_forces(base_state)
+        G, T = len(res), len(res[0])
+        blocks = []
+        counts = {k: np.full((G, T), -1, np.int64) for k in DYNAMIC_COUNTS}
+        for g in range(G):
+            row = []
+            for m in range(T):
+                st = res[g][m]
+                if own:
+                    c1, f1 = state_contacts(st, ys, L)
+                else:
+                    c1, f1 = force_difference(base_state, st, ys, L, base_pairs)
+                row.append(Block(m, c1, *f1))
+                for k, v in dict(st.get("diagnostics", {}) or {}).items():
+                    if k in DYNAMIC_COUNTS:
+                        counts[k][g, m] = int(v)
+            blocks.append(row)
+        info = {k: (_COUNT_NAMES[k] + " (-1: not reported)", "1", v) for k, v in counts.items()}
+        attrs = {"dynamic_baseline": opt.dynamic_baseline, "dynamic_geometry": opt.dynamic_geometry,
+                 "dynamic_force_tol": float(kw.get("force_tol") or float("nan")),
+                 "ramp_time": float(RAMP_TIME if ramp is None else ramp)}
+        return ForceChanges(blocks, info, attrs,
+                            reference=(base[0], *base[1]) if own else None)

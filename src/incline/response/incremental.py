@@ -1,27 +1,28 @@
 """Incremental (path-following) Coulomb response: the quasi-static elasto-frictional
-response of a static packing to a force that grows from 0 to F0.
+response of a static packing to a force that grows from 0 to F0; the method
+``"incremental"`` (:class:`IncrementalSolver`).
 
 The linear method (:mod:`.linear`) fixes which contacts slide once and for all: it is the
 response to an infinitesimal load. On a layer with many contacts at or near the Coulomb
-cone (GG near alpha_c: 4.4 % within 1 % of it at N = 900), a load of F0 = 1 <m> g brings
-further contacts onto the cone, and makes some of those on it stick again; the response
-is then piecewise linear in the load. This module follows that path exactly, event to
-event, on the contact network of :class:`.linear.LinearResponse`:
+cone a finite load brings further contacts onto the cone, and makes some of those on it
+stick again; the response is then piecewise linear in the load. This module follows that
+path exactly, event to event, on the contact network of :class:`.linear.LinearResponse`:
 
 * state per contact: sticking, sliding with sense ``s`` (``ft = s mu fn``), or open
   (``fn = ft = 0``); current spring forces ``fn``, ``ft`` (rotating contact frame);
 * in a state, the load rate ``F`` (the full force F0 per unit load parameter ``lam``) gives
   the displacement rate ``u = K(state)^-1 F`` with the tangent stiffness of
-  :meth:`.linear.LinearResponse.stiffness` (sticking: tangential spring; sliding: the
-  tangential force follows the normal one on the cone; open: no contribution), and the
-  force rates ``dfn = -kn a_n.u``, ``dft = -kt a_xi.u`` (sticking) or ``s mu dfn``;
+  :meth:`.linear.LinearResponse.stiffness`, and the force rates of
+  :func:`incline.contact_law.spring_force_rates` (sticking: ``dfn = -kn a_n.u``,
+  ``dft = -kt a_xi.u``; sliding: ``dft = s mu dfn``; open: none);
 * consistency at the current ``lam`` (no advance), by pivoting one contact at a time, the
   lowest index first (Murty's rule) and re-solving after each change: a sliding contact
   whose elastic trial rate ``-kt a_xi.u`` would take it inside the cone
-  (``s dft_trial < mu dfn``) sticks; a sticking contact on the cone (its apex included)
-  pushed outwards slides; a closed contact at zero normal force unloading opens; an open
-  one at zero overlap closing closes (sticking). After ``MAX_PIVOTS`` changes at one load
-  the state is taken as it is and counted (``unresolved``);
+  (``s dft_trial < mu dfn``) sticks; a sticking contact on the cone (its apex included;
+  :func:`incline.contact_law.on_cone` to ``PATH_CONE_TOL``) pushed outwards slides; a
+  closed contact at zero normal force unloading opens; an open one at zero overlap
+  closing closes (sticking). After ``MAX_PIVOTS`` changes at one load the state is taken
+  as it is and counted (``unresolved``);
 * events: the smallest fraction of the remaining load at which a sticking contact
   reaches the cone (it slides from there, with the sense it reached), a contact's normal
   force reaches zero (it opens), or an open contact's overlap returns to zero (it closes);
@@ -33,30 +34,32 @@ event, on the contact network of :class:`.linear.LinearResponse`:
   ``STALL_EVENTS`` events in a row do not advance the load; or after ``max_events``
   events (status 1).
 
-Pairs of grains not in contact whose surfaces are less than ``NEAR_GAP`` = ``U_MAX`` =
-0.05 <d> apart (the small-displacement range, against 0.002-0.01 <d> moved by F0 = 1) are
-added as open contacts (:class:`.linear.LinearResponse` with ``near_gap``), so that the path
-closes them where the load brings two grains together (the DEM closes 3-20 contacts per 15
-loads per angle at F0 = 1 on N = 900 layers). The geometric terms of the stiffness keep the
-static forces (the load changes them by about F0 / <fn> ~ 10 %, and those terms are
-O(fn / (kn <d>)) ~ 1e-3 of the springs). One sparse LU per layer; each state change is a
-low-rank (Woodbury) update of it (:class:`BaseSolver`).
+Pairs of grains not in contact whose surfaces are less than ``NEAR_GAP`` = ``U_MAX`` <d>
+apart (the small-displacement range) are added as open contacts
+(:class:`.linear.LinearResponse` with ``near_gap``), so that the path closes them where the
+load brings two grains together. The geometric terms of the stiffness keep the static
+forces (they are of order ``fn / (kn <d>)`` of the springs). One sparse LU per layer; each
+state change is a low-rank (Woodbury) update of it (:class:`BaseSolver`).
 
 The contacts taken to be on the cone at the start are those with mobilisation at least
-``1 - slide_tol`` (default ``SLIDE_TOL = 1e-6``, the DEM's own sliding test to its
-round-off), not the linear method's quasi-sliding ``eps``: a contact at 0.99 has an
-elastic reserve of 1 % of mu fn, which this method spends before it slides.
+``1 - slide_tol`` (default ``LAYER_SLIDING_TOL`` of :mod:`incline.contact_law`: the DEM's
+Coulomb cap to its round-off), not the linear method's quasi-sliding ``eps``: a contact
+below the cone has an elastic reserve, which this method spends before it slides.
 """
 from __future__ import annotations
+
+import logging
 
 import numpy as np
 import scipy.linalg as sla
 
-from .linear import U_MAX, ContactState, LinearResponse
+from ..contact_law import (LAYER_SLIDING_TOL, PATH_CONE_TOL, frame_rotation, on_cone,
+                           spring_force_rates)
+from .linear import U_MAX, ContactState, LinearResponse, LinearSolver
 
-SLIDE_TOL = 1e-6
+log = logging.getLogger(__name__)
+
 MAX_PIVOTS = 200      # state changes at one load before the state is taken as it is
-CONE_TOL = 1e-12      # |ft| >= mu fn (1 - CONE_TOL): on the cone
 MAX_RESIDUAL = 1e-6
 MAX_EVENTS = 2000
 STALL_EVENTS = 200    # events in a row without the load advancing: no quasi-static branch
@@ -69,12 +72,8 @@ def _rates(lr: LinearResponse, u, active, sliding, sign):
     """Per-contact rates for a displacement rate u (ndof,): normal and tangential spring
     force rates, the elastic trial tangential rate, the overlap rate, the frame rotation."""
     un, ut, uxi = (v[0] for v in lr._relative(u[None, :]))
-    ddelta = -un
-    dfn = np.where(active, lr.kn * ddelta, 0.0)
-    dft_trial = -lr.kt * uxi
-    dft = np.where(active, np.where(sliding, sign * lr.mu * dfn, dft_trial), 0.0)
-    dbeta = np.where(active, ut / lr.ell, 0.0)
-    return dfn, dft, dft_trial, ddelta, dbeta
+    dfn, dft, dft_trial = spring_force_rates(un, uxi, lr.kn, lr.kt, lr.mu, active, sliding, sign)
+    return dfn, dft, dft_trial, -un, frame_rotation(ut, lr.ell, active)
 
 
 def _first_violation(fn, ft, mu, dfn, dft, dft_trial, ddelta, active, sliding, sign, gap):
@@ -84,10 +83,10 @@ def _first_violation(fn, ft, mu, dfn, dft, dft_trial, ddelta, active, sliding, s
     cone, 2 a sticking contact on the cone pushed outwards, 3 a closed contact at zero
     normal force unloading, 4 an open one at zero gap closing."""
     # on the cone, its apex included (a contact just closed: fn = ft = 0)
-    on_cone = active & ~sliding & (np.abs(ft) >= mu * fn * (1.0 - CONE_TOL)) & (fn >= 0)
+    at_cone = active & ~sliding & on_cone(fn, ft, mu, PATH_CONE_TOL) & (fn >= 0)
     s = np.where(ft != 0, np.sign(ft), np.sign(dft))
     checks = (active & sliding & (fn > 0) & (sign * dft_trial < mu * dfn),   # 1: sticks
-              on_cone & (s * dft > mu * dfn),                                # 2: slides
+              at_cone & (s * dft > mu * dfn),                                # 2: slides
               active & (fn <= 0) & (dfn < 0),                                # 3: opens
               ~active & (gap >= 0) & (ddelta > 0))                           # 4: closes
     first, why = -1, 0
@@ -112,7 +111,7 @@ def _first_event(fn, ft, mu, dfn, dft, active, sliding, gap, ddelta):
         a_dn = -dft - mu * dfn          # -ft - mu fn grows at this rate
         x_dn = np.where(stick & (a_dn > 0), (g + ft) / a_dn, np.inf)
         # contacts already on the cone are the pivoting's (_first_violation), not events
-        inside = np.abs(ft) < mu * fn * (1.0 - CONE_TOL)
+        inside = ~on_cone(fn, ft, mu, PATH_CONE_TOL)
         x_cone = np.where(inside, np.maximum(np.minimum(x_up, x_dn), 0.0), np.inf)
         x_open = np.where(active & (fn > 0) & (dfn < 0), -fn / dfn, np.inf)
         x_close = np.where(~active & (ddelta > 0), np.maximum(-gap / ddelta, 0.0), np.inf)
@@ -203,18 +202,17 @@ class BaseSolver:
         return u, res
 
 
-def initial_state(lr: LinearResponse, slide_tol=SLIDE_TOL):
+def initial_state(lr: LinearResponse, slide_tol=LAYER_SLIDING_TOL):
     """(active, sliding, sign) at the start of a path: all contacts closed; those with
-    mobilisation >= 1 - slide_tol on the cone, sliding in the sense of their ft."""
-    with np.errstate(divide="ignore", invalid="ignore"):
-        mob = np.where(lr.fn > 0, np.abs(lr.ft) / (lr.mu * lr.fn), 0.0)
+    ``fn > 0`` and mobilisation >= 1 - slide_tol on the cone, sliding in the sense of
+    their ft."""
     C = lr.ci.size
     active = np.arange(C) < lr.n_static          # near pairs (lr.near_gap) start open
-    sliding = active & (mob >= 1.0 - slide_tol)
+    sliding = active & (lr.fn > 0) & on_cone(lr.fn, lr.ft, lr.mu, slide_tol)
     return active, sliding, np.where(sliding, np.sign(lr.ft), 0.0)
 
 
-def path_response(lr: LinearResponse, F, *, slide_tol=SLIDE_TOL, max_events=MAX_EVENTS,
+def path_response(lr: LinearResponse, F, *, slide_tol=LAYER_SLIDING_TOL, max_events=MAX_EVENTS,
                   max_pivots=MAX_PIVOTS, solver: "BaseSolver | None" = None):
     """Follow the response to the force ``F`` (ndof,) applied from 0 to 1 (module
     docstring). ``solver``: a :class:`BaseSolver` on :func:`initial_state` (made if not
@@ -314,3 +312,76 @@ def path_response(lr: LinearResponse, F, *, slide_tol=SLIDE_TOL, max_events=MAX_
             "unresolved": unresolved,
             "u_max": float(np.abs(acc_u.reshape(-1, 3)[:, :2]).max())}
     return out, info
+
+
+def path_loads(lr: LinearResponse, grains, thetas, F0):
+    """:func:`path_response` to ``F0 (sin theta, -cos theta)`` on each grain, each theta
+    (degrees), with one :class:`BaseSolver` for all. Returns (changes dict of arrays
+    (n_grains, n_theta, C), residual (n_grains, n_theta): zeros, not recorded on the path
+    (a state above ``MAX_RESIDUAL`` ends it), info dict of (n_grains, n_theta) arrays:
+    the ``info`` of :func:`path_response`)."""
+    F = lr.load_vectors(grains, thetas, F0)
+    G, T = np.size(grains), np.size(thetas)
+    C = lr.ci.size
+    ch = {k: np.empty((G * T, C)) for k in ("dfn", "dft", "dfn_spring", "dft_spring")}
+    res = np.zeros(G * T)
+    keys = ("status", "events", "n_slid", "n_opened", "n_closed", "n_sliding_end", "unresolved")
+    info = {k: np.empty(G * T, np.int64) for k in keys}
+    info["lam"] = np.empty(G * T); info["u_max"] = np.empty(G * T)
+    solver = BaseSolver(lr, *initial_state(lr))
+    for k in range(G * T):
+        c1, i1 = path_response(lr, F[:, k], solver=solver)
+        for key in ch:
+            ch[key][k] = c1[key]
+        for key in info:
+            info[key][k] = i1[key]
+    return ({k: v.reshape(G, T, C) for k, v in ch.items()}, res.reshape(G, T),
+            {k: v.reshape(G, T) for k, v in info.items()})
+
+
+class IncrementalSolver(LinearSolver):
+    """Method ``"incremental"``: the quasi-static Coulomb path to F0 (module docstring) on
+    the network of :class:`.linear.LinearResponse` with the near pairs; a (load, theta)
+    with no such path (``path_status != 0``) has no response."""
+    name = "incremental"
+    near_gap = NEAR_GAP
+
+    def changes(self, load_grains, thetas, F0):
+        return path_loads(self.lr, load_grains, thetas, F0)
+
+    def diagnostics(self, ch, it) -> dict:
+        return {
+            "n_sliding": ("contacts treated as sliding (incremental: at the end)", "1",
+                          it["n_sliding_end"]),
+            "path_status": ("0: the path reached F0; 1: out of events; 2: no quasi-static "
+                            "branch beyond path_lam (a mechanism, or the load stalled): such a "
+                            "load's profiles are NaN and left out of the ensemble", "1",
+                            it["status"]),
+            "path_lam": ("fraction of F0 the quasi-static path reached", "1", it["lam"]),
+            "path_events": ("contact state changes along the path", "1", it["events"]),
+            "n_slid": ("contacts sticking before that slid on the path", "1", it["n_slid"]),
+            "n_opened": ("contacts opened on the path", "1", it["n_opened"]),
+            "n_closed": ("contacts closed on the path (opened ones again, or pairs apart by "
+                         "less than near_gap in the static layer)", "1", it["n_closed"]),
+            "u_max": ("largest displacement of a grain on the path", "<d>", it["u_max"]),
+            "path_unresolved": ("states on the path left inconsistent after MAX_PIVOTS state "
+                                "changes at one load (0 in every layer measured but the "
+                                "synthetic ones)", "1", it["unresolved"]),
+        }
+
+    def layer_attrs(self) -> dict:
+        out = super().layer_attrs()
+        out["near_gap"] = float(NEAR_GAP)
+        out["n_near_pairs"] = int(self.lr.ci.size - self.lr.n_static)
+        return out
+
+    def stored_forces(self, ch):
+        return None
+
+    def valid(self, it, F0):
+        ok = it["status"] == 0
+        if not ok.all():
+            log.warning("%d of %d (load, theta) pairs have no quasi-static path to F0 = %g "
+                        "(the layer would rearrange there); they are left out",
+                        (~ok).sum(), ok.size, F0)
+        return ok

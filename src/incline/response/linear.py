@@ -1,26 +1,16 @@
-"""Linear response of a static packing to forces on its grains: one sparse LU per layer.
+"""Linear response of a static packing to forces on its grains: one sparse LU per layer,
+and the method ``"linear"`` (:class:`LinearSolver`) built on it.
 
-Contact model (the DEM's, ``incline.dem``), for a pair i < j with branch ``l = r_j - r_i``,
-``n = l/|l|``, ``t = (-n_y, n_x)``: force on j ``fn n + ft t``, on i the opposite, torque
-``-R ft`` on both, ``fn = kn delta``, ``ft = -kt xi`` capped at ``mu fn``. Degrees of freedom:
-``(u_x, u_y, phi)`` of every mobile grain; substrate grains do not move.
-
-Linearisation about the static state (existing ``fn``, ``ft`` taken from the dataset, ``|l|``
-from the positions), with ``du = u_j - u_i`` and the 6-vectors over ``(u_i, phi_i, u_j, phi_j)``
-``a_n = (-n, 0, n, 0)``, ``a_t = (-t, 0, t, 0)``, ``a_xi = (-t, -R_i, t, -R_j)``:
-
-    d delta = -a_n.q,   d xi = a_xi.q,   d beta = a_t.q / |l|   (rotation of the contact frame)
-    dfn = -kn a_n.q,    dft = -kt a_xi.q  (sticking)
-    change of the force vector on j:  dF = (dfn - ft dbeta) n + (dft + fn dbeta) t
-
-and the contact's stiffness ``K = kn a_n a_n^T + kt a_xi a_xi^T - (fn/|l|) a_t a_t^T
-+ (ft/|l|) a_n a_t^T`` (the last two: the existing forces turning with the frame; the
-``ft`` term makes K non-symmetric). ``K u = F`` for external forces F.
+Degrees of freedom: ``(u_x, u_y, phi)`` of every mobile grain; substrate grains do not move.
+The contact law and its linearisation about the static state (existing ``fn``, ``ft`` taken
+from the dataset, ``|l|`` from the positions) are those of :mod:`incline.contact_law`:
+``K u = F`` for external forces F, with K the sum of the contacts' tangent stiffness
+blocks (non-symmetric: the existing ``ft`` turning with the contact frame).
 
 Sliding contacts: a contact whose mobilisation ``|ft| / (mu fn) >= 1 - eps`` (``eps =
-incline.config.QUASI_SLIDING_EPS``) is treated as sliding for the whole response: its
-tangential spring is removed and its tangential force follows the normal force on the
-Coulomb cone, ``dft = s mu dfn`` with ``s = sign(ft)`` (contribution ``s mu kn a_xi a_n^T``).
+incline.config.QUASI_SLIDING_EPS``; :func:`incline.contact_law.on_cone`) is treated as
+sliding for the whole response: its tangential spring is removed and its tangential force
+follows the normal force on the Coulomb cone, ``dft = s mu dfn`` with ``s = sign(ft)``.
 This is the loading branch of the Coulomb law: a quasi-sliding contact has almost no
 elastic reserve, and a load that moves it further along the cone makes it slide; a load
 that would unload it elastically is mis-treated (the response is only piecewise linear
@@ -29,42 +19,45 @@ there). Contacts are never opened or closed by the linear response; how many wou
 Optionally (:meth:`LinearResponse.solve_coulomb`, ``slip_iterations > 0``) an active-set
 iteration re-classifies the contacts (open / sliding / sticking) from the solution and
 re-solves; that response is no longer linear in F0. The path-following alternative, which
-changes one contact's state at a time as the load grows, is :mod:`.incremental`
-(``point_loads(..., incremental=True)``; with ``near_gap > 0`` the pairs of grains apart by
-less than that are added as open contacts, index ``>= n_static``, which it may close).
+changes one contact's state at a time as the load grows, is :mod:`.incremental`; with
+``near_gap > 0`` the pairs of grains apart by less than that are added here as open
+contacts, index ``>= n_static``, which the path may close.
 
 Floppy modes: mobile grains without a contact path to the substrate (including grains with
 no contact) are removed (they carry nothing of a load applied elsewhere). What is left may
 still have zero modes (a grain whose contacts all slide spins freely; a disc on a single
 contact rolls). The LU is therefore computed for ``K + reg * D`` with ``D = kn`` on
-translations and ``kn R^2`` on rotations and ``reg = 1e-9`` by default, followed by
-``refine`` steps of iterative refinement against the unregularised K; the relative residual
-``|K u - F| / |F|`` is reported per right-hand side. A load that excites a mechanism shows
-a residual of order 1 rather than ~1e-12.
+translations and ``kn R^2`` on rotations and ``reg = REGULARISATION`` by default, followed
+by ``refine`` steps of iterative refinement against the unregularised K; the relative
+residual ``|K u - F| / |F|`` is reported per right-hand side: of the order of the
+round-off for a load the network carries, of order 1 for one that excites a mechanism.
 """
 from __future__ import annotations
+
+import logging
 
 import numpy as np
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
 from ..config import QUASI_SLIDING_EPS
+from ..contact_law import (TRIAL_SLIP_TOL, beyond_cone, contact_stiffness, force_vector_change,
+                           frame_rotation, kinematic_vectors, mobilisation, on_cone,
+                           spring_force_rates)
+from .coarse import Contacts, force_vectors, tn_components
 from .loads import load_path_grains
+from .solver import Block, ForceChanges, ResponseOptions
+
+log = logging.getLogger(__name__)
 
 REGULARISATION = 1e-9
 REFINE_STEPS = 2
 U_MAX = 0.05          # <d>: a Coulomb re-solve moving a grain further is refused
 
-
-def _local_vectors(nx, ny, Ri, Rj):
-    """a_n, a_t, a_xi of every contact, shape (C, 6)."""
-    C = nx.size
-    tx, ty = -ny, nx
-    z = np.zeros(C)
-    a_n = np.column_stack([-nx, -ny, z, nx, ny, z])
-    a_t = np.column_stack([-tx, -ty, z, tx, ty, z])
-    a_xi = np.column_stack([-tx, -ty, -Ri, tx, ty, -Rj])
-    return a_n, a_t, a_xi
+QUASI_SLIDING_WARN = 0.01
+"""Fraction of quasi-sliding contacts (mobilisation >= 1 - eps) above which the linear
+and incremental methods warn that the linear response departs from the DEM relaxation
+(docs/response.md has the layers on which it was measured)."""
 
 
 class LinearResponse:
@@ -98,11 +91,13 @@ class LinearResponse:
         lx = self.x[self.cj] - self.x[self.ci]
         lx -= self.L * np.rint(lx / self.L)
         self.ell = np.hypot(lx, self.y[self.cj] - self.y[self.ci])
+        closed = self.fn > 0
         with np.errstate(divide="ignore", invalid="ignore"):
-            mob = np.where(self.fn > 0, np.abs(self.ft) / (self.mu * self.fn),
-                           np.where(self.ft == 0, 0.0, np.inf))
-        self.mobilisation = mob
-        self.sliding = mob >= 1.0 - self.eps
+            self.mobilisation = np.where(closed, mobilisation(self.fn, self.ft, self.mu),
+                                         np.where(self.ft == 0, 0.0, np.inf))
+        # quasi-sliding; a contact without normal force slides if it has a tangential one
+        self.sliding = np.where(closed, on_cone(self.fn, self.ft, self.mu, self.eps),
+                                self.ft != 0)
         self.sign = np.sign(self.ft)
         self.n_removed = int((~self.fixed & ~keep).sum())
         self.dof = np.full(N, -1, np.int64)
@@ -143,7 +138,7 @@ class LinearResponse:
 
     # ---------------------------------------------------------------- assembly
     def _assemble(self):
-        a_n, a_t, a_xi = _local_vectors(self.nx, self.ny, self.R[self.ci], self.R[self.cj])
+        a_n, a_t, a_xi = kinematic_vectors(self.nx, self.ny, self.R[self.ci], self.R[self.cj])
         self._a = (a_n, a_t, a_xi)
         gi = self.dof[self.ci]; gj = self.dof[self.cj]
         loc = np.column_stack([gi, gi + 1, gi + 2, gj, gj + 1, gj + 2])
@@ -160,20 +155,12 @@ class LinearResponse:
 
     def local_stiffness(self, idx, active, sliding, sign):
         """6x6 stiffness blocks (len(idx), 6, 6) of contacts ``idx`` in the given states
-        (module docstring; zero for an open contact), over ``(u_i, phi_i, u_j, phi_j)``."""
+        (:func:`incline.contact_law.contact_stiffness`; zero for an open contact), over
+        ``(u_i, phi_i, u_j, phi_j)``."""
         a_n, a_t, a_xi = self._a
-        an, at, ax = a_n[idx], a_t[idx], a_xi[idx]
-        ell = self.ell[idx, None, None]
-        Kl = (self.kn * an[:, :, None] * an[:, None, :]
-              - (self.fn[idx, None, None] / ell) * at[:, :, None] * at[:, None, :]
-              + (self.ft[idx, None, None] / ell) * an[:, :, None] * at[:, None, :])
-        sl = sliding[idx]
-        st = ~sl
-        Kl[st] += self.kt * ax[st, :, None] * ax[st, None, :]
-        Kl[sl] += ((sign[idx][sl] * self.mu * self.kn)[:, None, None]
-                   * ax[sl, :, None] * an[sl, None, :])
-        Kl[~active[idx]] = 0.0
-        return Kl
+        return contact_stiffness(a_n[idx], a_t[idx], a_xi[idx], self.fn[idx], self.ft[idx],
+                                 self.ell[idx], self.kn, self.kt, self.mu, active[idx],
+                                 sliding[idx], sign[idx])
 
     def stiffness(self, state: "ContactState"):
         """Sparse K (CSC, reduced dofs) for a contact state (module docstring)."""
@@ -242,12 +229,13 @@ class LinearResponse:
         one = u.ndim == 1
         U = (u[:, None] if one else u).T          # (k, ndof)
         un, ut, uxi = self._relative(U)
-        dfn_s = np.where(st.active, -self.kn * un + st.dfn_c, st.dfn_c)
-        dft_s = np.where(st.sliding, st.sign * self.mu * (-self.kn * un) + st.dft_c,
-                         np.where(st.active, -self.kt * uxi, 0.0) + st.dft_c)
-        dbeta = np.where(st.active, ut / self.ell, 0.0)
-        out = {"dfn": dfn_s - self.ft * dbeta, "dft": dft_s + self.fn * dbeta,
-               "dfn_spring": dfn_s, "dft_spring": dft_s}
+        dfn, dft, _ = spring_force_rates(un, uxi, self.kn, self.kt, self.mu, st.active,
+                                         st.sliding, st.sign)
+        dfn_s = np.where(st.active, dfn + st.dfn_c, st.dfn_c)
+        dft_s = dft + st.dft_c
+        dfn_v, dft_v = force_vector_change(self.fn, self.ft, dfn_s, dft_s,
+                                           frame_rotation(ut, self.ell, st.active))
+        out = {"dfn": dfn_v, "dft": dft_v, "dfn_spring": dfn_s, "dft_spring": dft_s}
         return {k: v[0] for k, v in out.items()} if one else out
 
     def _relative(self, U):
@@ -262,20 +250,13 @@ class LinearResponse:
         fn1 = self.fn + ch["dfn_spring"]
         ft1 = self.ft + ch["dft_spring"]
         opened = (fn1 < 0).sum(axis=-1)
-        slip = ((~self.sliding) & (fn1 >= 0) & (np.abs(ft1) > self.mu * fn1 * (1 + 1e-12))).sum(axis=-1)
+        slip = ((~self.sliding) & (fn1 >= 0)
+                & beyond_cone(fn1, ft1, self.mu, TRIAL_SLIP_TOL)).sum(axis=-1)
         return opened, slip
 
-    def point_loads(self, grains, thetas, F0, *, slip_iterations=0, incremental=False):
-        """Response to ``F0 (sin theta, -cos theta)`` on each grain, each theta (degrees).
-
-        ``slip_iterations = 0``: the linear response (one LU for all). ``> 0``: the
-        Coulomb-corrected response of :meth:`solve_coulomb` for each (grain, theta), with
-        at most that many re-solves; no longer linear in F0.
-        Returns (changes dict with arrays (n_grains, n_theta, C), residual (n_grains, n_theta),
-        info dict of (n_grains, n_theta) arrays: ``iterations``, ``status`` (0 converged,
-        1 out of iterations, 2 stopped at a mechanism),
-        ``n_opened``, ``n_slid``, ``n_sliding``).
-        """
+    def load_vectors(self, grains, thetas, F0) -> np.ndarray:
+        """Right-hand sides (ndof, n_grains * n_theta), load-major, of the forces
+        ``F0 (sin theta, -cos theta)`` (<m> g) on each grain, each theta (degrees)."""
         grains = np.asarray(grains, np.int64)
         th = np.deg2rad(np.asarray(thetas, float))
         G, T = grains.size, th.size
@@ -287,24 +268,24 @@ class LinearResponse:
         for g in range(G):
             F[d[g], g * T:(g + 1) * T] = F0 * np.sin(th)
             F[d[g] + 1, g * T:(g + 1) * T] = -F0 * np.cos(th)
+        return F
+
+    def point_loads(self, grains, thetas, F0, *, slip_iterations=0):
+        """Response to ``F0 (sin theta, -cos theta)`` on each grain, each theta (degrees).
+
+        ``slip_iterations = 0``: the linear response (one LU for all). ``> 0``: the
+        Coulomb-corrected response of :meth:`solve_coulomb` for each (grain, theta), with
+        at most that many re-solves; no longer linear in F0.
+        Returns (changes dict with arrays (n_grains, n_theta, C), residual (n_grains, n_theta),
+        info dict of (n_grains, n_theta) arrays: ``iterations``, ``status`` (0 converged,
+        1 out of iterations, 2 stopped at a mechanism),
+        ``n_opened``, ``n_slid``, ``n_sliding``).
+        """
+        F = self.load_vectors(grains, thetas, F0)
+        G, T = np.size(grains), np.size(thetas)
         C = self.ci.size
         n0 = int(self.state0.sliding.sum())
-        if incremental:
-            from .incremental import BaseSolver, initial_state, path_response
-            ch = {k: np.empty((G * T, C)) for k in ("dfn", "dft", "dfn_spring", "dft_spring")}
-            res = np.zeros(G * T)
-            keys = ("status", "events", "n_slid", "n_opened", "n_closed", "n_sliding_end",
-                    "unresolved")
-            info = {k: np.empty(G * T, np.int64) for k in keys}
-            info["lam"] = np.empty(G * T); info["u_max"] = np.empty(G * T)
-            solver = BaseSolver(self, *initial_state(self))
-            for k in range(G * T):
-                c1, i1 = path_response(self, F[:, k], solver=solver)
-                for key in ch:
-                    ch[key][k] = c1[key]
-                for key in info:
-                    info[key][k] = i1[key]
-        elif slip_iterations <= 0:
+        if slip_iterations <= 0:
             u, res = self.solve(F)
             ch = self.contact_changes(u)
             info = {"iterations": np.zeros(G * T, np.int64), "status": np.zeros(G * T, np.int64),
@@ -386,7 +367,7 @@ class ContactState:
         fn_t = lr.fn - lr.kn * un
         ft_t = lr.ft - lr.kt * uxi
         active = fn_t > 0
-        sliding = active & (np.abs(ft_t) > lr.mu * fn_t)
+        sliding = active & beyond_cone(fn_t, ft_t, lr.mu)
         sign = np.where(sliding, np.sign(ft_t), 0.0)
         dfn_c = np.where(active, 0.0, -lr.fn)
         dft_c = np.where(active, np.where(sliding, sign * lr.mu * lr.fn - lr.ft, 0.0), -lr.ft)
@@ -396,3 +377,85 @@ class ContactState:
         return (np.array_equal(self.active, other.active)
                 and np.array_equal(self.sliding, other.sliding)
                 and np.array_equal(self.sign[self.sliding], other.sign[other.sliding]))
+
+
+class LinearSolver:
+    """Method ``"linear"``: the response of the static contact network to an
+    infinitesimal load (:class:`LinearResponse`, built once per layer; the force changes
+    are linear in F0), or with ``options.slip_iterations > 0`` its Coulomb active-set
+    correction (:meth:`LinearResponse.solve_coulomb`, not linear in F0)."""
+    name = "linear"
+    near_gap = 0.0     # <d>: pairs of grains this close are added as open contacts
+
+    def __init__(self, layer_ds, options: ResponseOptions):
+        self.ds = layer_ds
+        self.options = options
+        self.lr = LinearResponse(layer_ds, eps=options.eps, reg=options.reg,
+                                 near_gap=self.near_gap)
+
+    def changes(self, load_grains, thetas, F0):
+        """(changes, residual, info) of :meth:`LinearResponse.point_loads`."""
+        return self.lr.point_loads(load_grains, thetas, F0,
+                                   slip_iterations=self.options.slip_iterations)
+
+    def point_loads(self, load_grains, thetas, F0) -> ForceChanges:
+        lr, ds = self.lr, self.ds
+        ch, res, it = self.changes(load_grains, thetas, F0)
+        d_t, d_n = tn_components(*force_vectors(lr.nx, lr.ny, ch["dfn"], ch["dft"]))
+        if lr.ci.size > lr.n_static:      # the near pairs the incremental path may close
+            contacts = Contacts.from_arrays(ds["x"].values, ds["y"].values, lr.ci, lr.cj,
+                                            float(ds.attrs["L"]), float(ds.attrs["y_surface"]))
+        else:
+            contacts = Contacts.from_layer(ds)
+        info = {"residual": ("relative residual |K u - F| / |F| of the linear solve", "1", res)}
+        info.update(self.diagnostics(ch, it))
+        blocks = [[Block(slice(None), contacts, d_t[g], d_n[g])] for g in range(d_t.shape[0])]
+        return ForceChanges(blocks, info, self.layer_attrs(), forces=self.stored_forces(ch),
+                            valid=self.valid(it, F0))
+
+    def diagnostics(self, ch, it) -> dict:
+        """Per (load, theta) diagnostics: name -> (long_name, units, array)."""
+        info = {"n_sliding": ("contacts treated as sliding (incremental: at the end)", "1",
+                              it["n_sliding"])}
+        if self.options.slip_iterations > 0:
+            info.update({
+                "coulomb_iterations": ("re-solves of the Coulomb (active-set) correction", "1", it["iterations"]),
+                "coulomb_status": ("0: classification converged; 1: out of iterations; 2: stopped "
+                                   "where the next contact state moved grains by more than U_MAX", "1",
+                                   it["status"]),
+                "n_opened": ("contacts opened by the response", "1", it["n_opened"]),
+                "n_slid": ("contacts sticking before that slide in the response", "1", it["n_slid"]),
+            })
+        else:
+            opened, slip = self.lr.violations(ch)
+            info.update({
+                "n_would_open": ("contacts whose normal force the response would make negative", "1", opened),
+                "n_would_slip": ("sticking contacts the response would push beyond Coulomb", "1", slip),
+            })
+        return info
+
+    def layer_attrs(self) -> dict:
+        """Per-layer attributes; warns where many contacts are quasi-sliding."""
+        lr, ds = self.lr, self.ds
+        eps = self.options.eps
+        frac = float(lr.sliding.sum()) / max(1, lr.sliding.size)
+        out = {"n_sliding": int(lr.sliding.sum()), "n_removed_grains": lr.n_removed,
+               "regularisation": float(self.options.reg), "quasi_sliding_eps": float(eps),
+               "coulomb_correction": int(self.options.slip_iterations),
+               "quasi_sliding_fraction": frac}
+        if frac > QUASI_SLIDING_WARN:
+            log.warning(
+                "%s layer at alpha %s: %.1f %% of its contacts are within eps = %g of the "
+                "Coulomb cone (more than %.0f %%); the linear response departs from the DEM "
+                "relaxation on such layers (docs/response.md); method='incremental' follows it",
+                ds.attrs.get("prep", "?"), ds.attrs.get("alpha", "?"), 100 * frac, eps,
+                100 * QUASI_SLIDING_WARN)
+        return out
+
+    def stored_forces(self, ch):
+        """The per-contact changes kept with ``store_forces``: ``dfn``, ``dft``."""
+        return {"dfn": ch["dfn"], "dft": ch["dft"]}
+
+    def valid(self, it, F0):
+        """(G, T) mask of the loads with a response, or None (every load has one)."""
+        return None
