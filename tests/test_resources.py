@@ -1,4 +1,4 @@
-"""Per-rule cluster resources (incline.resources, workflow/resources.yaml): the fit recovers
+"""Per-rule cluster resources (incline.workflow.resources, workflow/resources.yaml): the fit recovers
 known cost coefficients from synthetic benchmark files, the committed models give sane,
 N-monotonic requests for every rule at every scale and agree with independent N = 3600
 measurements, the workflow passes them to its jobs, and config or --set-resources wins."""
@@ -14,7 +14,7 @@ import pytest
 import xarray as xr
 import yaml
 
-from incline import resources as R
+from incline.workflow import resources as R
 
 ROOT = Path(__file__).resolve().parents[1]
 FITTED = R.load(ROOT / "workflow" / "resources.yaml")

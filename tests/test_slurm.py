@@ -53,7 +53,7 @@ SNAKEMAKE_TIMEOUT = 240
 def derived_resources():
     """The resources the workflow derives for the reduced config (workflow/resources.yaml)."""
     import yaml
-    from incline import resources
+    from incline.workflow import resources
     P = yaml.safe_load((ROOT / "config.yaml").read_text())["scales"]["smoke"]
     P.update({k: yaml.safe_load(v) for k, v in (item.split("=", 1) for item in REDUCED)})
     return resources.predict(resources.load(ROOT / "workflow" / "resources.yaml"), P)
@@ -260,5 +260,15 @@ def test_failed_job_is_reported_and_rerun_submits_only_what_is_missing(first_run
         again.text[:4000]
     for f, mtime in done.items():
         assert (wf / f).stat().st_mtime_ns == mtime, f"{f} was recomputed"
-    for f in [layer(1), *responses(1)]:
-        assert (wf / f).stat().st_size > 0, f
+    # what the rerun wrote is seed 1's layer and its two load batches
+    lay = xr.load_dataset(wf / layer(1))
+    assert (lay.attrs["prep"], float(lay.attrs["alpha"]), int(lay.attrs["seed"])) == ("RL", 0.0, 1)
+    assert lay.attrs["outcome"] == "static", lay.attrs["outcome"]
+    from incline.response.loads import choose_load_grains
+    batches = [xr.load_dataset(wf / f) for f in responses(1)]
+    got = np.concatenate([b["load_grain"].values for b in batches])
+    np.testing.assert_array_equal(got, choose_load_grains(lay, 2, 1))
+    for b in batches:    # the substrate carries the overload: the response sum rules
+        th = np.radians(b["theta"])
+        assert float(abs(b["sum_nn"] - np.cos(th)).max()) < 0.01, b["sum_nn"].values
+        assert float(abs(b["sum_tn"] - np.sin(th)).max()) < 0.01, b["sum_tn"].values

@@ -1,8 +1,9 @@
 # Per-rule cost models of the workflow, fitted to the rules' benchmark files by
 #   incline resources results/smoke/benchmarks results/small/benchmarks /tmp/incline-bench/results/small/benchmarks --out workflow/resources.yaml
-# (src/incline/resources.py; docs/cluster.md, "How the values were chosen").  The workflow
-# (workflow/rules/common.smk, resource()) turns them and the chosen scale's parameters into
-# each rule's runtime (minutes) and mem_mb; config.yaml `resources` and --set-resources win.
+# (src/incline/workflow/resources.py; docs/cluster.md, "How the values were chosen").
+# The workflow (workflow/rules/common.smk, resource()) turns them and the chosen scale's
+# parameters into each rule's runtime (minutes) and mem_mb; config.yaml `resources` and
+# --set-resources win.
 # Features: n = N / 1000; T simulated time (worst case: max_time, + the AV flow time);
 # loads x thetas of one response job; files read by a fan-in rule.  runtime_s in seconds,
 # mem_mb in MB; fit_ratio = fitted / measured wall time over the jobs of the fit.

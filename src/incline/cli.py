@@ -17,8 +17,7 @@ SUBCOMMAND_MODULES = [
     "incline.prepare.cli",
     "incline.response.cli",
     "incline.micro.cli",
-    "incline.workflow_cli",
-    "incline.resources",
+    "incline.workflow.cli",
 ]
 
 

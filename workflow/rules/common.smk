@@ -1,10 +1,11 @@
-# Configuration, design table, path scheme and helpers shared by every rule.
+# Configuration, design table, path scheme and helpers shared by every rule. The choices
+# themselves (angles, load batches, which layers get a fit, which layer each figure draws)
+# are plain functions of incline.workflow.design, tested in tests/test_workflow_design.py;
+# this file binds them to the config and the outcomes checkpoint.
 #
 # The config is validated twice against workflow/schemas/config.schema.yaml: as written
 # (types, ranges, unknown keys; no defaults, so that a top-level key means "the user set
 # it"), then as resolved for the chosen scale, which fills in the schema's defaults.
-import copy
-import math
 import os
 import sys
 from pathlib import Path
@@ -12,9 +13,14 @@ from pathlib import Path
 from snakemake.exceptions import WorkflowError
 from snakemake.utils import validate
 
+from incline.workflow import design, settings
+from incline.workflow import resources as _resources
+from incline.workflow.design import afmt, collect_options
+from incline.workflow.settings import cli_options, source_hash
+
 # Jobs run the `incline` command of the Python environment that runs Snakemake, and keep
-# BLAS single-threaded (every job is one thread; threaded BLAS on small dense products of an
-# oversubscribed machine was measured 10-100x slower, docs/response.md).
+# BLAS single-threaded (every job is one thread; threaded BLAS on the small dense products
+# of an oversubscribed machine is much slower: docs/response.md, "Speed").
 shell.prefix(
     f'set -euo pipefail; export PATH="{Path(sys.executable).parent}:$PATH"'
     '; export OPENBLAS_NUM_THREADS="${{OPENBLAS_NUM_THREADS:-1}}"'
@@ -24,27 +30,9 @@ shell.prefix(
 
 
 
-def _typed(value):
-    """Numbers and booleans inside lists and mappings given with --config arrive as strings
-    (Snakemake reads them with YAML's BaseLoader): read them back as YAML scalars."""
-    if isinstance(value, dict):
-        return {k: _typed(v) for k, v in value.items()}
-    if isinstance(value, list):
-        return [_typed(v) for v in value]
-    if isinstance(value, str):
-        import yaml
-
-        try:
-            parsed = yaml.safe_load(value)
-        except yaml.YAMLError:
-            return value
-        return parsed if isinstance(parsed, (bool, int, float)) else value
-    return value
-
-
 for _key in list(config):
     if isinstance(config[_key], (dict, list)):
-        config[_key] = _typed(config[_key])
+        config[_key] = settings.typed(config[_key])
 
 validate(config, "../schemas/config.schema.yaml", set_default=False)
 
@@ -55,18 +43,7 @@ if SCALE not in config["scales"]:
     )
 
 
-def _merge(base, over):
-    """``over`` on top of ``base``; mappings merged key by key, anything else replaced."""
-    out = copy.deepcopy(base)
-    for k, v in over.items():
-        if isinstance(v, dict) and isinstance(out.get(k), dict):
-            out[k] = _merge(out[k], v)
-        else:
-            out[k] = copy.deepcopy(v)
-    return out
-
-
-P = _merge(
+P = settings.merge(
     config["scales"][SCALE],
     {k: v for k, v in config.items() if k not in ("scale", "scales")},
 )
@@ -75,48 +52,25 @@ validate(_resolved, "../schemas/config.schema.yaml")
 P = _resolved["scales"][SCALE]
 
 
-def afmt(a):
-    """The alpha wildcard of an angle: 0, 15, 20.5, 17.25."""
-    return f"{float(a):g}"
-
-
 PREPS = list(P["preps"])
-if isinstance(P["alphas"], dict):
-    _lacking = [p for p in PREPS if p not in P["alphas"]]
-    if _lacking:
-        raise WorkflowError(
-            f"config: alphas is a mapping but gives no angles for preparation(s) {_lacking}"
-        )
-    ALPHAS = {p: [afmt(a) for a in P["alphas"][p]] for p in PREPS}
-else:
-    ALPHAS = {p: [afmt(a) for a in P["alphas"]] for p in PREPS}
+try:
+    ALPHAS = design.alphas_by_prep(P["alphas"], PREPS)
+except ValueError as exc:
+    raise WorkflowError(f"config: {exc}") from None
 SEEDS = [str(s) for s in P["seeds"]]
 SCAN = P["alpha_c"]
 SCAN_PREPS = list(SCAN["preps"])
 SCAN_ALPHAS = [afmt(a) for a in SCAN["alphas"]]
 SCAN_SEEDS = [str(s) for s in SCAN["seeds"]]
 N_LOADS = int(P["n_loads"])
-BATCH_SIZE = int(P["load_batch"] or N_LOADS)
-BATCHES = [str(b) for b in range(math.ceil(N_LOADS / BATCH_SIZE))]
+BATCH_SIZE, BATCHES = design.load_batches(N_LOADS, P["load_batch"])
 
 
 def _check_layer_size(n_grains, aspect, what):
-    """The preparation's own checks (N too small for the layer, unknown or out-of-range
-    prepare_options), before any job runs."""
-    from incline.prepare.protocols import PrepareConfig
-
-    extra = dict(P["prepare_options"])
-    fields = set(PrepareConfig.__dataclass_fields__) - {"prep", "alpha", "seed", "n_grains"}
-    unknown = sorted(set(extra) - fields)
-    if unknown:
-        raise WorkflowError(
-            f"config: prepare_options: unknown option(s) {unknown}; "
-            f"`incline prepare --help` lists them: {sorted(fields)}"
-        )
-    extra.update(aspect=float(aspect), mu=float(P["mu"]), kn=float(P["kn"]))
+    """The preparation's own checks, before any job runs."""
     try:
-        PrepareConfig(prep=PREPS[0], alpha=0.0, n_grains=int(n_grains), **extra).validate()
-    except (TypeError, ValueError) as exc:
+        settings.check_prepare_options(P, PREPS[0], n_grains, aspect)
+    except ValueError as exc:
         raise WorkflowError(f"config: {what}{exc}") from None
 
 
@@ -143,8 +97,6 @@ wildcard_constraints:
 # entry `resources: {rule: {mem_mb, runtime}}` of the scale or of the top level wins, and
 # Snakemake's --set-resources wins over both. The SLURM executor asks for
 # --cpus-per-task = threads (no rule sets cpus_per_task), --mem = mem_mb, --time = runtime.
-from incline import resources as _resources
-
 RESOURCE_MODELS = Path(workflow.basedir) / "workflow" / "resources.yaml"
 DERIVED_RESOURCES = _resources.predict(_resources.load(RESOURCE_MODELS), P)
 
@@ -161,44 +113,8 @@ def resource(rule, key):
     return int(derived[key])
 
 
-def source_hash(*modules):
-    """SHA-256 of the source files of some incline modules: a param of the cheap rules that
-    draw or collect, so that editing their code reruns them (expensive rules are rerun on
-    purpose, with --forcerun)."""
-    import hashlib
-    import importlib.util
-
-    digest = hashlib.sha256()
-    for name in modules:
-        spec = importlib.util.find_spec(name)
-        origin = Path(spec.origin)
-        files = sorted(origin.parent.glob("*.py")) if origin.name == "__init__.py" else [origin]
-        for f in files:
-            digest.update(f.read_bytes())
-    return digest.hexdigest()[:16]
-
-
-def cli_options(options):
-    """A mapping name -> value as command-line options ``--name value`` (lists spread)."""
-    out = []
-    for name, value in sorted(options.items()):
-        flag = "--{}".format(str(name).replace("_", "-"))
-        if value is True:
-            out.append(flag)
-        elif value is False or value is None:
-            continue
-        elif isinstance(value, (list, tuple)):
-            spread = " ".join(str(v) for v in value)
-            out.append(f"{flag} {spread}")
-        else:
-            out.append(f"{flag} {value}")
-    return " ".join(out)
-
-
 def prepare_options(n_grains, aspect, max_time):
-    opts = dict(P["prepare_options"])
-    opts.update(n_grains=n_grains, aspect=aspect, mu=P["mu"], kn=P["kn"], max_time=max_time)
-    return cli_options(opts)
+    return settings.prepare_options(P, n_grains, aspect, max_time)
 
 
 _OUTCOMES = {}
@@ -212,15 +128,7 @@ def outcomes():
         import xarray as xr
 
         with xr.open_dataset(path) as ds:
-            _OUTCOMES[key] = {
-                (str(p), afmt(a), str(int(s))): str(o)
-                for p, a, s, o in zip(
-                    ds["layer_prep"].values,
-                    ds["layer_alpha"].values,
-                    ds["layer_seed"].values,
-                    ds["layer_outcome"].values,
-                )
-            }
+            _OUTCOMES[key] = design.outcome_table(ds)
     return _OUTCOMES[key]
 
 
@@ -236,34 +144,22 @@ def layer_paths(pairs=None):
 
 def static_seeds(prep, alpha):
     """Seeds of (prep, alpha) whose layer ended static (waits for the layers)."""
-    table = outcomes()
-    return [s for s in SEEDS if table.get((prep, alpha, s)) == "static"]
+    return design.static_seeds(outcomes(), SEEDS, prep, alpha)
 
 
 def static_pairs():
-    """(prep, alpha) with at least one static layer: those get profiles and a fit;
-    the others are recorded as missing in the summary."""
-    return [(p, a) for p in PREPS for a in ALPHAS[p] if static_seeds(p, a)]
-
-
-def sliding_layer():
-    """The AV layer nearest alpha_c (the largest static alpha; else any preparation's)."""
-    for prep in sorted(PREPS, key=lambda p: p != "AV"):
-        for a in sorted(ALPHAS[prep], key=float, reverse=True):
-            seeds = static_seeds(prep, a)
-            if seeds:
-                return prep, a, seeds[0]
-    return None
+    """(prep, alpha) that get profiles and a fit (waits for the layers)."""
+    return design.static_pairs(outcomes(), PREPS, ALPHAS, SEEDS)
 
 
 def snapshot_layer():
-    """The layer of figure 1: GG (else the first preparation) at its smallest static alpha."""
-    for prep in sorted(PREPS, key=lambda p: p != "GG"):
-        for a in sorted(ALPHAS[prep], key=float):
-            seeds = static_seeds(prep, a)
-            if seeds:
-                return prep, a, seeds[0]
-    return None
+    """(prep, alpha, seed) of figure 1's layer, or None (waits for the layers)."""
+    return design.snapshot_layer(outcomes(), PREPS, ALPHAS, SEEDS)
+
+
+def sliding_layer():
+    """(prep, alpha, seed) of figure 6d's layer, or None (waits for the layers)."""
+    return design.sliding_layer(outcomes(), PREPS, ALPHAS, SEEDS)
 
 
 FIGURES = [
@@ -299,20 +195,6 @@ def collect_inputs(wildcards):
             out[f"{name}_layer"] = f"{RES}/layers/{p}/alpha{a}/seed{s}.nc"
             out[f"{name}_micro"] = f"{RES}/micro/{p}/alpha{a}/seed{s}.nc"
     return out
-
-
-def collect_options(input):
-    """The options of `incline collect` that depend on the layers' outcomes."""
-    keys = set(input.keys())
-    opts = []
-    for name in ("profiles", "fits"):
-        if name in keys:
-            opts.append(" ".join([f"--{name}"] + list(input[name])))
-    for name in ("snapshot", "sliding"):
-        if f"{name}_layer" in keys:
-            layer, micro = input[f"{name}_layer"], input[f"{name}_micro"]
-            opts.append(f"--{name} {layer} {micro}")
-    return " ".join(opts)
 
 
 def figure_outputs(name, category):

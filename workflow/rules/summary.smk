@@ -25,7 +25,7 @@ rule collect:
         design=lambda wildcards, input: collect_options(input),
         preps=" ".join(PREPS),
         thetas=" ".join(str(t) for t in P["thetas"]),
-        code=source_hash("incline.collect", "incline.workflow_cli"),
+        code=source_hash("incline.collect", "incline.workflow.cli"),
     shell:
         "incline collect --scale {params.scale} --preps {params.preps}"
         " --outcomes {input.outcomes}"

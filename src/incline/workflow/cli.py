@@ -1,7 +1,8 @@
 """``incline`` subcommands of the workflow's own steps: ``outcomes`` (the table of the layers'
 outcomes), ``respond-batch`` (``incline respond`` restricted to one batch of a layer's load
 points), ``collect`` (everything into summary.nc), ``figures`` and ``table`` (the paper's
-figures and table 1 from summary.nc alone)."""
+figures and table 1 from summary.nc alone), ``resources`` (the rules' cost models fitted to
+their benchmark files, :mod:`incline.workflow.resources`)."""
 from __future__ import annotations
 
 import argparse
@@ -11,8 +12,8 @@ log = logging.getLogger("incline.workflow")
 
 
 def _outcomes(args) -> int:
-    from .collect import layer_outcomes
-    from .io import write_netcdf
+    from ..collect import layer_outcomes
+    from ..io import write_netcdf
     ds = layer_outcomes(args.layers)
     write_netcdf(ds, args.out)
     print(f"{ds.attrs['n_static']} static and {ds.attrs['n_flowing']} flowing layers")
@@ -22,10 +23,10 @@ def _outcomes(args) -> int:
 def _respond_batch(args) -> int:
     """Load points ``batch * batch_size`` to ``(batch + 1) * batch_size - 1`` of the layer's
     ``--loads`` load points (the same choice as ``incline respond --loads``)."""
-    from .io import read_netcdf, write_netcdf
-    from .response.api import respond
-    from .response.loads import choose_load_grains
-    from .response.cli import vars_config
+    from ..io import read_netcdf, write_netcdf
+    from ..response.api import respond
+    from ..response.loads import choose_load_grains
+    from ..response.cli import vars_config
     if args.batch < 0 or args.batch_size < 1:
         raise ValueError("--batch must be >= 0 and --batch-size >= 1")
     layer = read_netcdf(args.layer)
@@ -54,8 +55,8 @@ def _respond_batch(args) -> int:
 
 
 def _collect(args) -> int:
-    from .collect import collect
-    from .io import write_netcdf
+    from ..collect import collect
+    from ..io import write_netcdf
     ds = collect(args.outcomes, profiles=args.profiles, fits=args.fits, micro=args.micro,
                  alpha_c=args.alpha_c, snapshot=args.snapshot, sliding=args.sliding,
                  preps=args.preps, scale=args.scale)
@@ -67,8 +68,8 @@ def _collect(args) -> int:
 
 
 def _figures(args) -> int:
-    from .figures import make_figures
-    from .io import read_netcdf
+    from ..figures import make_figures
+    from ..io import read_netcdf
     paths = make_figures(read_netcdf(args.summary), args.outdir, dpi=args.dpi, only=args.only)
     for p in paths:
         print(p)
@@ -76,19 +77,33 @@ def _figures(args) -> int:
 
 
 def _table(args) -> int:
-    from .figures.table import write_table1
-    from .io import read_netcdf
+    from ..figures.table import write_table1
+    from ..io import read_netcdf
     for p in write_table1(read_netcdf(args.summary), args.outdir):
         print(p)
     return 0
 
 
-def _respond_parent() -> argparse.ArgumentParser | None:
-    """The parser of ``incline respond``, to share its options (None if not installed)."""
-    try:
-        from .response import cli as rcli
-    except ImportError:
-        return None
+def _resources(args):
+    import shlex
+
+    from .resources import build, write
+    command = "incline resources " + " ".join(shlex.quote(str(d)) for d in args.bench_dirs) \
+        + f" --out {shlex.quote(args.out)}"
+    content = build(args.bench_dirs, command, args.note)
+    write(content, args.out)
+    for name, m in content["models"].items():
+        print(f"{name:16s} jobs {m['jobs']:4d}  fit ratio {m['fit_ratio']}")
+    for key, rows in content["validation"].items():
+        print(key)
+        for name, row in rows.items():
+            print(f"  {name:16s} {row}")
+    return 0
+
+
+def _respond_parent() -> argparse.ArgumentParser:
+    """The parser of ``incline respond``, to share its options."""
+    from ..response import cli as rcli
     tmp = argparse.ArgumentParser(add_help=False)
     sub = tmp.add_subparsers()
     rcli.register(sub)
@@ -101,16 +116,14 @@ def register(sub):
     p.add_argument("--out", required=True, help="outcomes netCDF file to write")
     p.set_defaults(func=_outcomes)
 
-    parent = _respond_parent()
-    if parent is not None:
-        r = sub.add_parser("respond-batch", parents=[parent], add_help=False,
-                           conflict_handler="resolve",
-                           help="incline respond on one batch of a layer's load points")
-        r.add_argument("-h", "--help", action="help", help="show this help message and exit")
-        r.add_argument("--batch", type=int, default=0, help="batch index (default 0)")
-        r.add_argument("--batch-size", type=int, required=True,
-                       help="load points per batch (the last batch may be shorter)")
-        r.set_defaults(func=_respond_batch)
+    r = sub.add_parser("respond-batch", parents=[_respond_parent()], add_help=False,
+                       conflict_handler="resolve",
+                       help="incline respond on one batch of a layer's load points")
+    r.add_argument("-h", "--help", action="help", help="show this help message and exit")
+    r.add_argument("--batch", type=int, default=0, help="batch index (default 0)")
+    r.add_argument("--batch-size", type=int, required=True,
+                   help="load points per batch (the last batch may be shorter)")
+    r.set_defaults(func=_respond_batch)
 
     c = sub.add_parser("collect", help="all datasets of the study into summary.nc")
     c.add_argument("--outcomes", required=True, help="outcomes file (incline outcomes)")
@@ -138,3 +151,15 @@ def register(sub):
     t.add_argument("summary", help="summary.nc (incline collect)")
     t.add_argument("--outdir", required=True, help="folder of the table files")
     t.set_defaults(func=_table)
+
+    p = sub.add_parser("resources", help="fit the rules' cost models to benchmark files",
+                       description="Read Snakemake benchmark files (results/<scale>/benchmarks) "
+                                   "and the layers next to them, fit each rule's wall time and "
+                                   "memory model, cross-validate between the folders, and "
+                                   "write the YAML file the workflow derives resources from.")
+    p.add_argument("bench_dirs", nargs="+", help="benchmark folders, results/<scale>/benchmarks")
+    p.add_argument("--out", required=True, help="YAML file to write (workflow/resources.yaml)")
+    p.add_argument("--note", default="", help="a remark recorded in the file (where the runs "
+                                               "were made, what is gone)")
+    p.set_defaults(func=_resources)
+

@@ -8,7 +8,7 @@ Every rule of the workflow writes a Snakemake benchmark (``results/<scale>/bench
   number of files a fan-in rule read (:func:`read_benchmarks`);
 * fits one cost model per rule (:data:`MODELS`, :func:`fit`): wall time and memory, each
   linear in a few features of the job, by non-negative least squares on the relative error
-  (the jobs span 1 s to a minute; a relative fit weighs them alike);
+  (the jobs' wall times span orders of magnitude; a relative fit weighs them alike);
 * predicts, from the fitted coefficients and a scale's parameters only, the worst-case job of
   every rule at that scale and turns it into a request (:func:`predict`): ``runtime`` (minutes)
   ``= max(floor, ceil(runtime_factor * t / 60))``, ``mem_mb = ceil((mem_factor * m +
@@ -69,12 +69,13 @@ SAFETY = {
     "mem_extra_mb": 200,
 }
 
-#: the dynamic response (DEM relaxation) per grain and per (load, theta), seconds:
-#: 14.8 s per (load, theta) at N = 3600 (docs/response.md, "Speed"); no workflow benchmark
+#: the dynamic response (DEM relaxation) per grain and per (load, theta), seconds: the
+#: measurement at N = 3600 of docs/response.md ("Speed"; docs/cluster.md); no workflow
+#: benchmark
 DYNAMIC_S_PER_GRAIN_LOAD = 14.8 / 3600
 #: the incremental Coulomb path per grain and per (load, theta), seconds, on top of the
-#: linear model: 5.8 s for 45 (load, theta) on the N = 900 GG layer near alpha_c (the
-#: costliest measured: 20-80 contact events per load), docs/response.md; no workflow benchmark
+#: linear model: the costliest layer measured (GG near alpha_c, 972 grains, 45 (load,
+#: theta); docs/cluster.md, "The models"); no workflow benchmark
 INCREMENTAL_S_PER_GRAIN_LOAD = 5.8 / 45 / 972
 
 P_GRID = np.round(np.arange(0.70, 1.801, 0.01), 2)
@@ -494,9 +495,10 @@ def build(bench_dirs, command="", note=""):
 HEADER = """\
 # Per-rule cost models of the workflow, fitted to the rules' benchmark files by
 #   {command}
-# (src/incline/resources.py; docs/cluster.md, "How the values were chosen").  The workflow
-# (workflow/rules/common.smk, resource()) turns them and the chosen scale's parameters into
-# each rule's runtime (minutes) and mem_mb; config.yaml `resources` and --set-resources win.
+# (src/incline/workflow/resources.py; docs/cluster.md, "How the values were chosen").
+# The workflow (workflow/rules/common.smk, resource()) turns them and the chosen scale's
+# parameters into each rule's runtime (minutes) and mem_mb; config.yaml `resources` and
+# --set-resources win.
 # Features: n = N / 1000; T simulated time (worst case: max_time, + the AV flow time);
 # loads x thetas of one response job; files read by a fan-in rule.  runtime_s in seconds,
 # mem_mb in MB; fit_ratio = fitted / measured wall time over the jobs of the fit.
@@ -508,31 +510,3 @@ def write(content, out):
     text = HEADER.format(command=content.get("command") or "incline resources")
     text += yaml.safe_dump(content, sort_keys=False, default_flow_style=False, width=96)
     Path(out).write_text(text)
-
-
-def register(sub):
-    p = sub.add_parser("resources", help="fit the rules' cost models to benchmark files",
-                       description="Read Snakemake benchmark files (results/<scale>/benchmarks) "
-                                   "and the layers next to them, fit each rule's wall time and "
-                                   "memory model, cross-validate between the folders, and "
-                                   "write the YAML file the workflow derives resources from.")
-    p.add_argument("bench_dirs", nargs="+", help="benchmark folders, results/<scale>/benchmarks")
-    p.add_argument("--out", required=True, help="YAML file to write (workflow/resources.yaml)")
-    p.add_argument("--note", default="", help="a remark recorded in the file (where the runs "
-                                               "were made, what is gone)")
-    p.set_defaults(func=_run)
-
-
-def _run(args):
-    import shlex
-    command = "incline resources " + " ".join(shlex.quote(str(d)) for d in args.bench_dirs) \
-        + f" --out {shlex.quote(args.out)}"
-    content = build(args.bench_dirs, command, args.note)
-    write(content, args.out)
-    for name, m in content["models"].items():
-        print(f"{name:16s} jobs {m['jobs']:4d}  fit ratio {m['fit_ratio']}")
-    for key, rows in content["validation"].items():
-        print(key)
-        for name, row in rows.items():
-            print(f"  {name:16s} {row}")
-    return 0

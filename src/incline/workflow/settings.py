@@ -1,0 +1,98 @@
+"""The config as the workflow's rules read it: values given with ``snakemake --config`` read
+back as numbers, a scale merged with the top-level keys, the preparation's options checked
+before any job runs, options written as command-line flags, and a hash of the code of the
+cheap rules (a param, so that editing that code reruns them)."""
+from __future__ import annotations
+
+import copy
+import hashlib
+import importlib.util
+from pathlib import Path
+
+
+def typed(value):
+    """Numbers and booleans inside lists and mappings given with --config arrive as strings
+    (Snakemake reads them with YAML's BaseLoader): read them back as YAML scalars."""
+    if isinstance(value, dict):
+        return {k: typed(v) for k, v in value.items()}
+    if isinstance(value, list):
+        return [typed(v) for v in value]
+    if isinstance(value, str):
+        import yaml
+
+        try:
+            parsed = yaml.safe_load(value)
+        except yaml.YAMLError:
+            return value
+        return parsed if isinstance(parsed, (bool, int, float)) else value
+    return value
+
+
+def merge(base, over):
+    """``over`` on top of ``base``; mappings merged key by key, anything else replaced."""
+    out = copy.deepcopy(base)
+    for k, v in over.items():
+        if isinstance(v, dict) and isinstance(out.get(k), dict):
+            out[k] = merge(out[k], v)
+        else:
+            out[k] = copy.deepcopy(v)
+    return out
+
+
+def check_prepare_options(P, prep, n_grains, aspect):
+    """The preparation's own checks on a resolved scale ``P`` (N too small for the layer,
+    unknown or out-of-range ``prepare_options``); raises ValueError naming the option."""
+    from incline.prepare.protocols import PrepareConfig
+
+    extra = dict(P["prepare_options"])
+    fields = set(PrepareConfig.__dataclass_fields__) - {"prep", "alpha", "seed", "n_grains"}
+    unknown = sorted(set(extra) - fields)
+    if unknown:
+        raise ValueError(
+            f"prepare_options: unknown option(s) {unknown}; "
+            f"`incline prepare --help` lists them: {sorted(fields)}"
+        )
+    extra.update(aspect=float(aspect), mu=float(P["mu"]), kn=float(P["kn"]))
+    try:
+        PrepareConfig(prep=prep, alpha=0.0, n_grains=int(n_grains), **extra).validate()
+    except TypeError as exc:
+        raise ValueError(str(exc)) from None
+
+
+def cli_options(options) -> str:
+    """A mapping name -> value as command-line options ``--name value`` (sorted by name;
+    lists spread, True a bare flag, False and None left out)."""
+    out = []
+    for name, value in sorted(options.items()):
+        flag = "--{}".format(str(name).replace("_", "-"))
+        if value is True:
+            out.append(flag)
+        elif value is False or value is None:
+            continue
+        elif isinstance(value, (list, tuple)):
+            spread = " ".join(str(v) for v in value)
+            out.append(f"{flag} {spread}")
+        else:
+            out.append(f"{flag} {value}")
+    return " ".join(out)
+
+
+def prepare_options(P, n_grains, aspect, max_time) -> str:
+    """The options of ``incline prepare`` of a resolved scale ``P`` for a layer of
+    ``n_grains`` grains, ``aspect`` and ``max_time``."""
+    opts = dict(P["prepare_options"])
+    opts.update(n_grains=n_grains, aspect=aspect, mu=P["mu"], kn=P["kn"], max_time=max_time)
+    return cli_options(opts)
+
+
+def source_hash(*modules) -> str:
+    """SHA-256 (16 hex digits) of the source files of some modules (a package: every .py
+    file of its folder)."""
+    digest = hashlib.sha256()
+    for name in modules:
+        spec = importlib.util.find_spec(name)
+        origin = Path(spec.origin)
+        files = sorted(origin.parent.glob("*.py")) if origin.name == "__init__.py" else [origin]
+        for f in files:
+            digest.update(f.read_bytes())
+    return digest.hexdigest()[:16]
