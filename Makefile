@@ -22,8 +22,9 @@ venv: $(STAMP)
 run: $(STAMP)
 	$(BIN)/snakemake --cores $(CORES) --config scale=$(SCALE) --printshellcmds
 
+# the tools installed above are required: a test that needs a missing one fails, not skips
 test: $(STAMP)
-	$(BIN)/python -m pytest -q
+	INCLINE_REQUIRE_LAMMPS=1 INCLINE_REQUIRE_SNAKEMAKE=1 $(BIN)/python -m pytest -q
 
 bench: $(STAMP)
 	for b in benchmarks/*.py; do $(BIN)/python $$b || exit 1; done

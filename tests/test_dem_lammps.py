@@ -19,9 +19,17 @@ import os
 import numpy as np
 import pytest
 
-# the PyPI wheel "lammps[mpi]" is needed; export.lammps_class() loads MPICH's libmpi
-pytest.importorskip("lammps", reason="the lammps Python package is not installed "
-                    "(pip install 'lammps[mpi]==2025.7.22.4.0'): LAMMPS cross-checks skipped")
+from required import missing
+
+# the PyPI wheel "lammps[mpi]" is needed; export.lammps_class() loads MPICH's libmpi. The
+# Makefile installs it and `make test` sets INCLINE_REQUIRE_LAMMPS=1: there a missing or
+# broken lammps fails these tests instead of skipping them.
+try:
+    import lammps  # noqa: F401
+    NO_LAMMPS = ""
+except ImportError as exc:
+    NO_LAMMPS = (f"the lammps Python package is not installed ({exc}; pip install "
+                 "'lammps[mpi]==2025.7.22.4.0'): LAMMPS cross-checks not run")
 
 from dem_helpers import rain_layer  # noqa: E402
 from incline.dem import export  # noqa: E402
@@ -30,12 +38,19 @@ EPS = np.finfo(float).eps
 pytestmark = pytest.mark.lammps
 
 
+@pytest.fixture(autouse=True, scope="module")
+def lammps_installed():
+    if NO_LAMMPS:
+        missing("lammps", NO_LAMMPS)
+
+
 @pytest.fixture(scope="module")
 def lmp_class():
     try:
         return export.lammps_class()
     except ImportError as exc:
-        pytest.skip(f"lammps Python package present but its library does not load: {exc}")
+        missing("lammps", f"the lammps Python package is present but its library does not "
+                f"load: {exc}")
 
 
 @pytest.fixture(scope="module")

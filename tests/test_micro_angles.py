@@ -12,10 +12,28 @@ def test_psi_convention():
     ny = np.array([-1.0, 1.0, 0.0, 0.0, -1.0, 1.0, 1.0])
     psi = angles.contact_angle(nx, ny)
     np.testing.assert_allclose(psi, [0.0, 0.0, 90.0, 90.0, 45.0, 45.0, 135.0], atol=1e-12)
-    assert np.all((psi >= 0) & (psi < 180))
     # gravity g (sin alpha, -cos alpha) points at psi = alpha
     a = np.radians(17.0)
     assert angles.contact_angle(np.sin(a), -np.cos(a)) == pytest.approx(17.0)
+
+
+def test_psi_is_the_axis_of_the_normal_in_0_180():
+    """Random normals, and ones a rounding away from the axis n (where psi mod 180 rounds to
+    180): psi lies in [0, 180), the axis (sin psi, -cos psi) is parallel to the normal, and a
+    normal and its opposite share psi."""
+    rng = np.random.default_rng(5)
+    phi = rng.uniform(-np.pi, np.pi, 2000)
+    tiny = np.array([1e-17, -1e-17, 1e-300, -1e-300, 0.0, -0.0])
+    nx = np.concatenate([np.cos(phi), tiny, tiny])
+    ny = np.concatenate([np.sin(phi), -np.ones(tiny.size), np.ones(tiny.size)])
+    psi = angles.contact_angle(nx, ny)
+    assert psi.min() >= 0.0 and psi.max() < 180.0
+    r = np.radians(psi)
+    cross = np.sin(r) * ny + np.cos(r) * nx        # (sin psi, -cos psi) x (nx, ny)
+    np.testing.assert_allclose(cross, 0.0, atol=1e-12)
+    d = np.mod(angles.contact_angle(-nx, -ny) - psi + 90.0, 180.0) - 90.0
+    np.testing.assert_allclose(d, 0.0, atol=1e-12)
+    np.testing.assert_allclose(psi[-2 * tiny.size:], 0.0, atol=1e-12)
 
 
 def test_histogram_bins_centred_on_axes():

@@ -12,10 +12,16 @@ from pathlib import Path
 
 import pytest
 
+from required import missing
+
 ROOT = Path(__file__).resolve().parents[1]
 SNAKEMAKE = Path(sys.executable).parent / "snakemake"
 
-pytestmark = pytest.mark.skipif(not SNAKEMAKE.exists(), reason="snakemake not installed")
+
+@pytest.fixture(autouse=True, scope="module")
+def snakemake_installed():
+    if not SNAKEMAKE.exists():
+        missing("snakemake", f"snakemake is not installed beside {sys.executable}")
 
 
 def copy_workflow(dest: Path) -> Path:

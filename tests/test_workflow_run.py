@@ -12,10 +12,9 @@ import pytest
 
 from incline.io import read_netcdf
 
-from test_workflow import SNAKEMAKE, copy_workflow, job_counts, snakemake
+from test_workflow import copy_workflow, job_counts, snakemake, snakemake_installed
 
-pytestmark = [pytest.mark.slow,
-              pytest.mark.skipif(not SNAKEMAKE.exists(), reason="snakemake not installed")]
+pytestmark = [pytest.mark.slow, pytest.mark.usefixtures(snakemake_installed.__name__)]
 
 REDUCED = [
     "preps=[RL,AV]", "alphas=[0,30]", "seeds=[0]", "n_grains=60", "aspect=0.5", "max_time=100",
@@ -33,12 +32,20 @@ def run(tmp_path_factory):
 
 
 def test_run_completes(run):
+    """Every figure is a picture (PNG decoded: drawn, not blank; PDF with pages) and every
+    rule wrote its log and benchmark."""
+    import matplotlib.image as mpimg
+
     wf, out = run
-    assert (wf / RES / "summary.nc").stat().st_size > 0
+    assert read_netcdf(wf / RES / "summary.nc").sizes["prep"] == 2
     for f in ("fig1_layer", "fig2_profiles", "fig3_fitting", "fig4_moduli", "fig5_micro",
               "fig6_mobilisation"):
-        for ext in ("png", "pdf"):
-            assert (wf / RES / "figures" / f"{f}.{ext}").stat().st_size > 1000, f
+        img = mpimg.imread(wf / RES / "figures" / f"{f}.png")
+        assert img.ndim == 3 and min(img.shape[:2]) > 100, (f, img.shape)
+        ink = (img[..., :3] < 0.9).any(axis=-1).mean()     # pixels that are not white
+        assert 0.01 < ink < 0.9, (f, ink)
+        pdf = (wf / RES / "figures" / f"{f}.pdf").read_bytes()
+        assert pdf.startswith(b"%PDF-") and b"/Type /Page" in pdf, f
     # every rule wrote its log and benchmark
     assert any((wf / "logs/smoke/prepare").rglob("*.log"))
     assert any((wf / RES / "benchmarks/prepare").rglob("*.tsv"))
@@ -110,11 +117,16 @@ def test_load_batches_split_the_loads(run):
 
 
 def test_table_rows_are_the_fits(run):
+    """table1.csv: one row per fit, its numbers those of the fit files (6 digits)."""
     wf, _ = run
     s = read_netcdf(wf / RES / "summary.nc")
     rows = list(csv.DictReader(open(wf / RES / "figures/table1.csv")))
-    assert len(rows) == int(s["fit_status"].sum())
-    assert all(math.isfinite(float(r["G_over_E1"])) for r in rows)
+    assert len(rows) == int(s["fit_status"].sum()) >= 1
+    for r in rows:
+        fit = read_netcdf(wf / RES / "fit" / r["prep"] / f"alpha{float(r['alpha']):g}.nc")
+        for name in ("G_over_E1", "E2_over_E1", "nu21", "tau", "Delta_min"):
+            assert math.isfinite(float(r[name]))
+            assert float(r[name]) == pytest.approx(float(fit[name]), rel=1e-5), (r, name)
 
 
 def test_rerun_does_nothing(run):
@@ -169,5 +181,21 @@ def test_intermediate_datasets(run):
     ac = read_netcdf(wf / RES / "alpha_c/RL.nc")
     f = ac["static_fraction"].values
     assert np.all((f >= 0) & (f <= 1)) and ac["alpha"].size == 2
-    fit = read_netcdf(next((wf / RES / "fit").rglob("*.nc")))
-    assert 0 <= float(fit["tau"]) < 180 and float(fit["Delta_min"]) > 0
+    fits = sorted((wf / RES / "fit").rglob("*.nc"))
+    assert fits
+    for f in fits:
+        fit = read_netcdf(f)
+        prof = read_netcdf(wf / RES / "profiles" / f.parent.name / f.name)
+        # Delta_min is the misfit of the stored fitted profiles to the stored profiles
+        dims = ("theta", "component", "t")
+        sel = dict(theta=fit["theta"].values, component=fit["component"].values)
+        sig = prof["sigma"].sel(sel).transpose(*dims).values
+        std = prof["sigma_std"].sel(sel).transpose(*dims).values
+        model = fit["sigma_fit"].transpose(*dims).values
+        delta = np.sqrt(np.sum(((sig - model) / std) ** 2) / sig.shape[-1])
+        assert float(fit["Delta_min"]) == pytest.approx(delta, rel=1e-6), f
+        # the best tau refines the minimum of the stored Delta(tau) curve (within its +-2 deg)
+        curve = fit["Delta_tau"].values
+        assert float(fit["Delta_min"]) <= curve.min() * (1 + 1e-12), f
+        tau0 = float(fit["tau_grid"].values[np.argmin(curve)])
+        assert abs((float(fit["tau"]) - tau0 + 90.0) % 180.0 - 90.0) <= 2.0 + 1e-9, f

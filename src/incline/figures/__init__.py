@@ -1,11 +1,13 @@
 """The paper's figures 1-6 and table 1, from the summary dataset alone (``incline.collect``);
 never runs a simulation. Matplotlib with the Agg backend; PNG and PDF.
 
-:func:`make_figures` writes them all (or ``only`` some) under a folder; each ``figN_*``
-function takes the summary dataset and the folder and returns the paths it wrote.
+Each ``figN_*`` function takes the summary dataset and returns the matplotlib Figure it drew
+(:data:`FIGURES` maps the names to them); :func:`make_figures` draws them all (or ``only``
+some) and writes each as ``<name>.png`` and ``<name>.pdf`` under a folder.
 """
 from __future__ import annotations
 
+from ._common import save
 from .elastic import fig2_profiles, fig3_fitting, fig4_moduli
 from .layers import fig1_layer
 from .micro import fig5_micro, fig6_mobilisation
@@ -31,5 +33,5 @@ def make_figures(summary, outdir, dpi=150, only=None):
         raise ValueError(f"unknown figure(s) {unknown}; choose among {list(FIGURES)}")
     paths = []
     for n in names:
-        paths += FIGURES[n](summary, outdir, dpi=dpi)
+        paths += save(FIGURES[n](summary), outdir, n, dpi)
     return paths

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from ._common import (NAMES, alpha_c, color, deg, fitted_alphas, has, marker, no_data, plt,
-                      preps, save, spread)
+                      preps, spread)
 
 
 def _theta(ds, want):
@@ -57,13 +57,13 @@ def _profile_panel(ax, ds, alphas, theta, every):
     return drawn
 
 
-def fig2_profiles(ds, outdir, dpi=150):
+def fig2_profiles(ds):
     """Bottom sigma_nn (filled) and sigma_tn (open) with the elastic fits (lines)."""
     fig, axes = plt.subplots(1, 3, figsize=(10.5, 3.4), sharey=True)
     if not has(ds, "sigma", "sigma_fit"):
         for ax in axes:
             no_data(ax)
-        return save(fig, outdir, "fig2_profiles", dpi)
+        return fig
     every = max(1, ds.sizes["t"] // 40)
     for ax, (tag, alphas, theta, what) in zip(axes, _panels(ds)):
         _profile_panel(ax, ds, alphas, theta, every)
@@ -74,7 +74,7 @@ def fig2_profiles(ds, outdir, dpi=150):
     fig.text(0.5, -0.04, r"symbols: data, mean $\pm$ s.e.m. over loads (filled $\sigma_{nn}$, "
              r"open $\sigma_{tn}$); lines: elastic fits (solid $\sigma_{nn}$, dashed $\sigma_{tn}$)",
              ha="center", fontsize=8)
-    return save(fig, outdir, "fig2_profiles", dpi)
+    return fig
 
 
 def _map_choice(ds):
@@ -86,14 +86,14 @@ def _map_choice(ds):
     return None, None
 
 
-def fig3_fitting(ds, outdir, dpi=150):
+def fig3_fitting(ds):
     """(a) Delta over (R, T) with the best fit; (b) Delta(tau) for four alphas."""
     fig, (ax, bx) = plt.subplots(1, 2, figsize=(9.0, 3.6), width_ratios=[1.0, 1.15])
     p, a = _map_choice(ds)
     if p is None or not has(ds, "Delta_RT", "R_map", "T_map"):
         no_data(ax)
         no_data(bx)
-        return save(fig, outdir, "fig3_fitting", dpi)
+        return fig
     sel = dict(prep=p, alpha=a)
     R = ds["R_map"].sel(**sel).values
     T = ds["T_map"].sel(**sel).values
@@ -131,16 +131,16 @@ def fig3_fitting(ds, outdir, dpi=150):
     bx.set_title(f"(b) {p}: Δ(τ) (★ best τ)")
     bx.legend(loc="best")
     fig.tight_layout()
-    return save(fig, outdir, "fig3_fitting", dpi)
+    return fig
 
 
-def fig4_moduli(ds, outdir, dpi=150):
+def fig4_moduli(ds):
     """G/E1 and E2/E1 against alpha / alpha_c, all preparations, with error bars."""
     fig, axes = plt.subplots(1, 2, figsize=(8.0, 3.2))
     if not has(ds, "G_over_E1", "E2_over_E1"):
         for ax in axes:
             no_data(ax)
-        return save(fig, outdir, "fig4_moduli", dpi)
+        return fig
     notes = []
     any_ac = False
     for p in preps(ds):
@@ -168,4 +168,4 @@ def fig4_moduli(ds, outdir, dpi=150):
     if notes:
         fig.text(0.5, -0.03, "; ".join(notes), ha="center", fontsize=7.5)
     fig.tight_layout()
-    return save(fig, outdir, "fig4_moduli", dpi)
+    return fig

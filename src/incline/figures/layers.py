@@ -6,7 +6,7 @@ import numpy as np
 from matplotlib.collections import LineCollection, PatchCollection
 from matplotlib.patches import Circle
 
-from ._common import deg, no_data, plt, save
+from ._common import deg, no_data, plt
 
 
 def _layer(ds, prefix):
@@ -42,13 +42,13 @@ def draw_grains(ax, g, L, face="0.85", edge="0.35", fixed_face="white", lw=0.3):
     ax.set_aspect("equal")
 
 
-def fig1_layer(ds, outdir, dpi=150):
+def fig1_layer(ds):
     """Layer snapshot (grains, fixed substrate, force chains) with phi(n) and Z(n)."""
     if "snap_x" not in ds:
         fig, ax = plt.subplots(figsize=(7.2, 2.5))
         no_data(ax, "no static layer to draw")
         ax.set_axis_off()
-        return save(fig, outdir, "fig1_layer", dpi)
+        return fig
     g, c, L = _layer(ds, "snap")
     h = float(ds.attrs.get("snap_h", np.nan))
     ylo = float(np.min(g["y"] - g["radius"])) - 0.5
@@ -99,7 +99,7 @@ def fig1_layer(ds, outdir, dpi=150):
         sec.set_ylabel("depth n / h")
     else:
         no_data(ax2, "no profiles")
-    return save(fig, outdir, "fig1_layer", dpi)
+    return fig
 
 
 def draw_sliding_map(ax, ds):

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ._common import (NAMES, alpha_c, color, deg, has, marker, no_data, plt, preps, save,
+from ._common import (NAMES, alpha_c, color, deg, has, marker, no_data, plt, preps,
                       spread, static_alphas)
 from .layers import draw_sliding_map
 
@@ -24,7 +24,7 @@ def _scalar_vs_alpha(ax, ds, p, name, **kw):
     return ax.errorbar(al, y, yerr=e, capsize=1.5, lw=0.8, **kw)
 
 
-def fig5_micro(ds, outdir, dpi=150):
+def fig5_micro(ds):
     """Per preparation (rows): (a) Z, Z*, mean mobilisation against alpha; (b) polar P(psi)
     at three alphas with the Fourier fit; (c) tau and the four lobe / trough angles."""
     P = preps(ds) or ["GG"]
@@ -107,7 +107,7 @@ def fig5_micro(ds, outdir, dpi=150):
         cx.set_ylabel("angle from +n (deg)")
         cx.set_title("(c) τ and contact-angle directions")
         cx.legend(loc="center left", bbox_to_anchor=(1.0, 0.5), fontsize=6.5)
-    return save(fig, outdir, "fig5_micro", dpi)
+    return fig
 
 
 def _pdf_panel(ax, ds, p, tag):
@@ -128,7 +128,7 @@ def _pdf_panel(ax, ds, p, tag):
     ax.set_title(f"({tag}) {p}")
 
 
-def fig6_mobilisation(ds, outdir, dpi=150):
+def fig6_mobilisation(ds):
     """(a, b) mobilisation PDFs of GG and AV; (c) S against alpha / alpha_c; (d) the
     quasi-sliding contacts of the layer nearest alpha_c."""
     fig = plt.figure(figsize=(10.0, 6.6))
@@ -160,4 +160,4 @@ def fig6_mobilisation(ds, outdir, dpi=150):
     cx.set_title("(c) redundancy factor")
     dx = fig.add_subplot(gs[1, :])
     draw_sliding_map(dx, ds)
-    return save(fig, outdir, "fig6_mobilisation", dpi)
+    return fig
