@@ -25,7 +25,7 @@ STATIC_KE_TOL = 1e-8
 STATIC_HOLD_TIME = 1.0       # sqrt(<d>/g)
 
 # Failure detection.
-MAX_OVERLAP_FRACTION = 0.5   # overlap / smaller radius beyond which the run stops loudly (impacts of rain reach ~0.3 at kn = 1000)
+MAX_OVERLAP_FRACTION = 0.5   # overlap / smaller radius beyond which the run stops loudly (docs/dem.md)
 
 # Analysis defaults.
 COARSE_GRAINING_W = 6.0      # <d>
