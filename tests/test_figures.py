@@ -170,7 +170,7 @@ def test_files_are_pictures_of_the_figures(summary, tmp_path):
         plt.close(fig)
         img = mpimg.imread(tmp_path / f"{name}.png")
         assert img.ndim == 3
-        assert abs(img.shape[0] - want[0]) <= 2 and abs(img.shape[1] - want[1]) <= 2, \
+        assert abs(img.shape[0] - want[0]) <= 1.5 and abs(img.shape[1] - want[1]) <= 1.5, \
             (name, img.shape, want)
         ink = (img[..., :3] < 0.9).any(axis=-1).mean()       # share of pixels not white
         assert 0.01 < ink < 0.9, (name, ink)
