@@ -42,7 +42,7 @@ def merge(base, over):
 def check_prepare_options(P, prep, n_grains, aspect):
     """The preparation's own checks on a resolved scale ``P`` (N too small for the layer,
     unknown or out-of-range ``prepare_options``); raises ValueError naming the option."""
-    from incline.prepare.protocols import PrepareConfig
+    from incline.prepare.settings import PrepareConfig
 
     extra = dict(P["prepare_options"])
     fields = set(PrepareConfig.__dataclass_fields__) - {"prep", "alpha", "seed", "n_grains"}
