@@ -19,8 +19,11 @@ $(STAMP): pyproject.toml
 
 venv: $(STAMP)
 
+# A run killed halfway (even by SIGKILL) resumes with the same command: the stale lock is
+# removed when no Snakemake runs here, and the jobs that were cut are redone.
 run: $(STAMP)
-	$(BIN)/snakemake --cores $(CORES) --config scale=$(SCALE) --printshellcmds
+	$(BIN)/python -m incline.workflow.recover . -- --config scale=$(SCALE)
+	$(BIN)/snakemake --cores $(CORES) --config scale=$(SCALE) --printshellcmds --rerun-incomplete
 
 # the tools installed above are required: a test that needs a missing one fails, not skips
 test: $(STAMP)

@@ -85,6 +85,18 @@ def test_smoke_dag_dry_run(wf):
     ("prepare_options={bogus: 1}", "unknown option(s) ['bogus']"),
     ("prepare_options={gg_scheme: fastest}", "gg_scheme"),
     ("load_batch=0", "load_batch"),
+    # NaN passes every range written as a comparison: refused by name
+    ("thetas=[.nan]", "thetas[0] = nan: must be a finite number"),
+    ("alpha_c={alphas: [14, .nan]}", "alpha_c.alphas[1] = nan"),
+    # the preparation's own checks, before any job (not at run time)
+    ("max_time=1", "max_time = 1.0 is outside the allowed range"),
+    ("alpha_c={max_time: 5}", "alpha_c: prepare: max_time"),
+    # the fit's options, parsed by `incline fit`'s own parser
+    ("fit_options={map_size: abc}", "fit_options: argument --map-size: invalid int value"),
+    ("fit_options={bogus: 1}", "fit_options: unrecognized arguments: --bogus 1"),
+    # scale names become paths and shell words
+    ("scale=$(touch pwned)", "scale name '$(touch pwned)'"),
+    ("scale=a b", "scale name 'a b'"),
 ])
 def test_bad_config_stops_before_any_job(wf, override, message):
     out = snakemake(wf, "-n", "--cores", "1", "--config", override, check=False)
@@ -92,6 +104,24 @@ def test_bad_config_stops_before_any_job(wf, override, message):
     assert out.returncode != 0, text
     assert message in text, text
     assert "Job stats" not in text
+
+
+def test_no_config_value_reaches_the_shell_unquoted(wf):
+    """A string option holding shell syntax is one quoted word in every job's command: the
+    dry run prints the command, and running its text through the shell would not execute
+    it."""
+    import shlex
+
+    evil = "$(touch pwned)"
+    out = snakemake(wf, "-n", "-p", "--cores", "1", "--config",
+                    f"prepare_options={{size_dist: '{evil}'}}", check=False)
+    text = out.stdout + out.stderr
+    assert not (wf / "pwned").exists()
+    lines = [ln for ln in text.splitlines() if "incline prepare" in ln]
+    if lines:  # the value got past the preparation's own check: it must be quoted
+        assert all(shlex.quote(evil) in ln for ln in lines), lines
+    else:      # or it was refused by name before any job
+        assert out.returncode != 0 and f"{evil!r}" in text and "Job stats" not in text, text
 
 
 def test_alphas_mapping_must_cover_preps(wf):

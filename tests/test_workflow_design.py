@@ -139,3 +139,25 @@ def test_source_hash_follows_the_code(tmp_path, monkeypatch):
     (pkg / "a.py").write_text("x = 2\n")
     assert settings.source_hash("hashpkg") != h_pkg
     assert settings.source_hash("hashpkg.a") != h_mod
+
+
+def test_cli_options_are_shell_words():
+    """Every config value is one shell word: shell syntax in a value stays literal text, a
+    space does not split it, numbers are written as they are (so the commands, and the
+    jobs' params, of ordinary configs do not change)."""
+    import shlex
+
+    opts = {"evil": "$(touch pwned)", "spaced": "a b", "many": [1, "x;y"], "n": 0.5,
+            "flag": True, "off": False}
+    text = settings.cli_options(opts)
+    assert shlex.split(text) == ["--evil", "$(touch pwned)", "--flag", "--many", "1", "x;y",
+                                 "--n", "0.5", "--spaced", "a b"]
+    assert settings.cli_options({"max_time": 150, "mu": 0.5}) == "--max-time 150 --mu 0.5"
+
+
+def test_check_finite_names_the_key():
+    with pytest.raises(ValueError, match=r"scales\.paper\.thetas\[1\] = nan"):
+        settings.check_finite({"scales": {"paper": {"thetas": [0.0, float("nan")]}}}, "")
+    with pytest.raises(ValueError, match=r"mu = inf"):
+        settings.check_finite({"mu": float("inf")}, "")
+    settings.check_finite({"a": [1, 2.5, "x"], "b": {"c": None}}, "")

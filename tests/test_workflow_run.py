@@ -5,6 +5,7 @@ HTML report."""
 from __future__ import annotations
 
 import csv
+from pathlib import Path
 import math
 
 import numpy as np
@@ -199,3 +200,44 @@ def test_intermediate_datasets(run):
         assert float(fit["Delta_min"]) <= curve.min() * (1 + 1e-12), f
         tau0 = float(fit["tau_grid"].values[np.argmin(curve)])
         assert abs((float(fit["tau"]) - tau0 + 90.0) % 180.0 - 90.0) <= 2.0 + 1e-9, f
+
+
+def test_sigkill_then_make_run_resumes(run):
+    """Snakemake killed with SIGKILL while a job runs (here the summary's): the command of
+    `make run` (the recover step, then snakemake --rerun-incomplete) resumes without a
+    manual --unlock, redoes the cut job and the summary comes out bit for bit as before."""
+    import os
+    import signal
+    import subprocess
+    import sys
+    import time
+
+    wf, _ = run
+    before = read_netcdf(wf / RES / "summary.nc")
+    (wf / RES / "summary.nc").unlink()
+    exe = Path(sys.executable).parent / "snakemake"
+    env = dict(os.environ, PATH=f"{exe.parent}{os.pathsep}{os.environ.get('PATH', '')}")
+    log = open(wf / "killed_run.log", "w")
+    proc = subprocess.Popen([str(exe), "--cores", "1", "--config", *REDUCED], cwd=wf, env=env,
+                            stdout=log, stderr=subprocess.STDOUT, start_new_session=True)
+    incomplete = wf / ".snakemake" / "incomplete"
+    deadline = time.monotonic() + 120
+    while time.monotonic() < deadline and not (incomplete.is_dir() and any(incomplete.iterdir())):
+        time.sleep(0.05)
+    assert incomplete.is_dir() and any(incomplete.iterdir()), (wf / "killed_run.log").read_text()
+    os.killpg(proc.pid, signal.SIGKILL)
+    proc.wait()
+    assert any((wf / ".snakemake" / "locks").iterdir()), "a killed Snakemake leaves its lock"
+    # without the recovery the next run refuses to start
+    out = snakemake(wf, "--cores", "1", "--config", *REDUCED, check=False)
+    assert out.returncode != 0 and "lock" in (out.stdout + out.stderr).lower()
+    rec = subprocess.run([sys.executable, "-m", "incline.workflow.recover", str(wf), "--",
+                          "--config", *REDUCED], capture_output=True, text=True, env=env)
+    assert rec.returncode == 0 and "removed the lock" in rec.stderr, rec.stderr
+    snakemake(wf, "--cores", "2", "--rerun-incomplete", "--config", *REDUCED)
+    after = read_netcdf(wf / RES / "summary.nc")
+    for name in before.data_vars:
+        if "wall" in name:
+            continue
+        assert np.array_equal(before[name].values, after[name].values,
+                              equal_nan=before[name].dtype.kind == "f"), name

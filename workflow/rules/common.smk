@@ -34,6 +34,13 @@ for _key in list(config):
     if isinstance(config[_key], (dict, list)):
         config[_key] = settings.typed(config[_key])
 
+try:
+    settings.check_finite(config, "")
+    for _name in [config.get("scale"), *config.get("scales", {})]:
+        settings.check_scale_name(_name)
+except ValueError as exc:
+    raise WorkflowError(f"config: {exc}") from None
+
 validate(config, "../schemas/config.schema.yaml", set_default=False)
 
 SCALE = config["scale"]
@@ -66,16 +73,21 @@ N_LOADS = int(P["n_loads"])
 BATCH_SIZE, BATCHES = design.load_batches(N_LOADS, P["load_batch"])
 
 
-def _check_layer_size(n_grains, aspect, what):
-    """The preparation's own checks, before any job runs."""
+def _check_layer_size(preps, n_grains, aspect, max_time, what):
+    """The preparation's own checks, for every preparation, before any job runs."""
     try:
-        settings.check_prepare_options(P, PREPS[0], n_grains, aspect)
+        for prep in preps:
+            settings.check_prepare_options(P, prep, n_grains, aspect, max_time)
     except ValueError as exc:
         raise WorkflowError(f"config: {what}{exc}") from None
 
 
-_check_layer_size(P["n_grains"], P["aspect"], "")
-_check_layer_size(SCAN["n_grains"], SCAN["aspect"], "alpha_c: ")
+_check_layer_size(PREPS, P["n_grains"], P["aspect"], P["max_time"], "")
+_check_layer_size(SCAN_PREPS, SCAN["n_grains"], SCAN["aspect"], SCAN["max_time"], "alpha_c: ")
+try:
+    settings.check_command_options("fit", P["fit_options"])
+except ValueError as exc:
+    raise WorkflowError(f"config: {exc}") from None
 
 RES = f"results/{SCALE}"
 LOGS = f"logs/{SCALE}"

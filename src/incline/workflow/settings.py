@@ -7,7 +7,14 @@ from __future__ import annotations
 import copy
 import hashlib
 import importlib.util
+import math
+import re
+import shlex
 from pathlib import Path
+
+# A scale's name becomes part of every path and of the jobs' command lines: letters,
+# digits, '_', '.', '-', starting with a letter or digit.
+SCALE_NAME = re.compile(r"[A-Za-z0-9][A-Za-z0-9_.-]*")
 
 
 def typed(value):
@@ -39,9 +46,53 @@ def merge(base, over):
     return out
 
 
-def check_prepare_options(P, prep, n_grains, aspect):
+def check_scale_name(name):
+    """Refuse a scale name that would not be a safe path component and shell word."""
+    if not isinstance(name, str) or not SCALE_NAME.fullmatch(name):
+        raise ValueError(f"scale name {name!r}: use letters, digits, '_', '.' and '-' only, "
+                         "starting with a letter or a digit")
+
+
+def check_finite(value, where="config"):
+    """Refuse NaN and infinite numbers anywhere in a config mapping (JSON-schema ranges are
+    comparisons, which NaN passes); the error names the key path."""
+    if isinstance(value, dict):
+        for k, v in value.items():
+            check_finite(v, f"{where}.{k}" if where else str(k))
+    elif isinstance(value, (list, tuple)):
+        for i, v in enumerate(value):
+            check_finite(v, f"{where}[{i}]")
+    elif isinstance(value, float) and not math.isfinite(value):
+        raise ValueError(f"{where} = {value}: must be a finite number")
+
+
+def check_command_options(command, options, positionals=("IN.nc",)):
+    """Parse the options a config passes to ``incline COMMAND`` (e.g. ``fit_options``) with
+    that command's own parser, before any job runs; raises ValueError with the parser's
+    message (unknown option, wrong type, out of range)."""
+    import argparse
+
+    from incline.cli import build_parser
+
+    parser = build_parser()
+    sub = next(a for a in parser._actions if isinstance(a, argparse._SubParsersAction))
+    cmd = sub.choices[command]
+
+    def refuse(message):
+        raise ValueError(f"{command}_options: {message}")
+
+    cmd.error = refuse
+    argv = [*positionals, "--out", "OUT.nc", *shlex.split(cli_options(options))]
+    try:
+        cmd.parse_args(argv)
+    except SystemExit:  # --help or a parser that exits on its own
+        refuse(f"cannot be parsed: {options!r}")
+
+
+def check_prepare_options(P, prep, n_grains, aspect, max_time=None):
     """The preparation's own checks on a resolved scale ``P`` (N too small for the layer,
-    unknown or out-of-range ``prepare_options``); raises ValueError naming the option."""
+    ``max_time`` too short for the protocol's stages, unknown or out-of-range
+    ``prepare_options``); raises ValueError naming the option."""
     from incline.prepare.settings import PrepareConfig
 
     extra = dict(P["prepare_options"])
@@ -53,6 +104,8 @@ def check_prepare_options(P, prep, n_grains, aspect):
             f"`incline prepare --help` lists them: {sorted(fields)}"
         )
     extra.update(aspect=float(aspect), mu=float(P["mu"]), kn=float(P["kn"]))
+    if max_time is not None:
+        extra.update(max_time=float(max_time))
     try:
         PrepareConfig(prep=prep, alpha=0.0, n_grains=int(n_grains), **extra).validate()
     except TypeError as exc:
@@ -61,7 +114,8 @@ def check_prepare_options(P, prep, n_grains, aspect):
 
 def cli_options(options) -> str:
     """A mapping name -> value as command-line options ``--name value`` (sorted by name;
-    lists spread, True a bare flag, False and None left out)."""
+    lists spread, True a bare flag, False and None left out). Every value is one shell word
+    (quoted where it needs it: a number is written as it is)."""
     out = []
     for name, value in sorted(options.items()):
         flag = "--{}".format(str(name).replace("_", "-"))
@@ -70,10 +124,10 @@ def cli_options(options) -> str:
         elif value is False or value is None:
             continue
         elif isinstance(value, (list, tuple)):
-            spread = " ".join(str(v) for v in value)
+            spread = " ".join(shlex.quote(str(v)) for v in value)
             out.append(f"{flag} {spread}")
         else:
-            out.append(f"{flag} {value}")
+            out.append(f"{flag} {shlex.quote(str(value))}")
     return " ".join(out)
 
 
