@@ -8,7 +8,8 @@ def run_fit(args) -> int:
     from .fit import fit_profiles
 
     profiles = read_netcdf(args.profiles)
-    fit = fit_profiles(profiles, map_size=args.map_size)
+    fit = fit_profiles(profiles, map_size=args.map_size, n_boot=args.n_boot,
+                       boot_seed=args.boot_seed)
     wildcards = {k: profiles.attrs[k] for k in ("prep", "alpha") if k in profiles.attrs}
     write_netcdf(fit, args.out, **wildcards)
     print(f"tau = {float(fit['tau']):.1f} +- {float(fit['tau_stderr']):.1f} deg, "
@@ -27,5 +28,10 @@ def register(sub):
     p.add_argument("--out", required=True, help="fit dataset to write (netCDF)")
     p.add_argument("--map-size", type=int, default=41,
                    help="points per axis of the Delta(R, T) map (default 41)")
+    p.add_argument("--n-boot", type=int, default=100,
+                   help="bootstrap resamples (layers, then loads within layers) for the "
+                        "standard errors (default 100; 0: none, errors NaN)")
+    p.add_argument("--boot-seed", type=int, default=0,
+                   help="seed of the bootstrap resamples (default 0)")
     p.set_defaults(func=run_fit)
     return p

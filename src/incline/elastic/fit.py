@@ -23,7 +23,11 @@ Search (Delta(tau) is multimodal, so the global minimum is looked for explicitly
    nearest coarse optimum, keeping the better;
 3. refinement: (tau, R, T, nu21) together from the best grid point;
 4. the map Delta(R, T) at the best tau and nu21 (Fig. 3a);
-5. standard errors from the curvature of the chi^2 (Gauss-Newton, see ``_uncertainty``).
+5. standard errors from a bootstrap over the independent samples (layers, then loads
+   within layers; ``_resample_means``): each resampled mean profile is refitted locally
+   (tau within +-BOOT_SPAN) from the full-data optimum and from the best other local
+   minimum of Delta(tau), keeping the better (``_bootstrap``). The curvature of chi^2
+   (``_uncertainty``) is kept as a diagnostic (``*_curvature_se``).
 
 Materials are searched with E2 <= E1 (T <= 1): a material with T > 1 is the same as one
 with 1/T and tau + 90 (axes swapped), so this keeps tau unique.
@@ -34,6 +38,7 @@ import math
 from collections import OrderedDict
 
 import logging
+import warnings
 
 import numpy as np
 import xarray as xr
@@ -241,14 +246,14 @@ class _Objective:
                             diff_step=1e-6, xtol=tol, ftol=tol, max_nfev=max_nfev)
         return res.x, math.sqrt(2 * res.cost / self.n_p)
 
-    def fit_all(self, tau0, x0):
-        """Refine (tau, T, s, g) together."""
-        lb = np.r_[tau0 - 2.0, _LB]
-        ub = np.r_[tau0 + 2.0, _UB]
+    def fit_all(self, tau0, x0, span=2.0, tol=(1e-10, 1e-12), max_nfev=200):
+        """Refine (tau, T, s, g) together, tau within tau0 +- span."""
+        lb = np.r_[tau0 - span, _LB]
+        ub = np.r_[tau0 + span, _UB]
         p0 = np.r_[tau0, _clip(x0)]
         res = least_squares(lambda p: self.residuals(p[0], *_to_material(p[1:])), p0,
                             bounds=(lb, ub), method="trf", x_scale=[1.0, 0.1, 0.1, 0.1],
-                            diff_step=1e-6, xtol=1e-10, ftol=1e-12, max_nfev=200)
+                            diff_step=1e-6, xtol=tol[0], ftol=tol[1], max_nfev=max_nfev)
         return res.x[0], res.x[1:], math.sqrt(2 * res.cost / self.n_p)
 
 
@@ -315,17 +320,94 @@ def _uncertainty(obj: _Objective, p_best, n_loads):
     return cov, chi2_red
 
 
+BOOT_SPAN = 20.0            # degrees of tau a bootstrap refit may move from its start
+BOOT_OTHER_BASIN = 15.0     # a second start: the best local minimum of Delta(tau) this far away
+PARAMS = ("tau", "R", "T", "nu21", "G_over_E1", "E2_over_E1", "nu12")
+
+
+def _local_minima(D):
+    """Indices of the local minima of the periodic curve D (1-degree grid), best first."""
+    idx = [i for i in range(D.size) if D[i] <= D[i - 1] and D[i] <= D[(i + 1) % D.size]]
+    return sorted(idx, key=lambda i: D[i])
+
+
+def _resample_means(profiles, theta, sigma, std, n_loads, n_boot, seed):
+    """Generator of ``n_boot`` resampled mean profiles (Ntheta, 3, Nt), and the method.
+
+    With per-load profiles (``sigma_load``, ``layer_of_load`` of the Profiles dataset): a
+    two-level bootstrap, layers drawn with replacement, then loads with replacement within
+    each drawn layer (loads within one layer only when there is one layer); NaN profiles
+    (incremental loads without a quasi-static path) are left out of each mean, as in the
+    ensemble. Without them: a parametric bootstrap, ``sigma + N(0, 1) sigma_std / sqrt(n_loads)``.
+    The generator ``numpy.random.default_rng(seed)`` is consumed in a fixed order: the
+    same seed gives the same resamples."""
+    rng = np.random.default_rng(seed)
+    if "sigma_load" in profiles and "layer_of_load" in profiles:
+        sl = (profiles["sigma_load"].sel(theta=theta, component=list(COMPONENTS))
+              .transpose("load", "theta", "component", "t").values.astype(float))
+        lay = np.asarray(profiles["layer_of_load"].values)
+        groups = [np.flatnonzero(lay == k) for k in np.unique(lay)]
+        method = (f"bootstrap over {len(groups)} layers, then loads within each drawn layer"
+                  if len(groups) > 1 else "bootstrap over the loads of the single layer")
+
+        def gen():
+            for _ in range(n_boot):
+                chosen = rng.integers(0, len(groups), len(groups)) if len(groups) > 1 else [0]
+                idx = np.concatenate([groups[c][rng.integers(0, groups[c].size, groups[c].size)]
+                                      for c in chosen])
+                with warnings.catch_warnings():
+                    warnings.simplefilter("ignore", RuntimeWarning)   # all-NaN slices
+                    m = np.nanmean(sl[idx], axis=0)
+                yield np.where(np.isfinite(m), m, sigma)
+        return gen(), method
+
+    def gen_p():
+        for _ in range(n_boot):
+            yield sigma + rng.standard_normal(sigma.shape) * std / math.sqrt(n_loads)
+    return gen_p(), "parametric bootstrap (no per-load profiles): sigma_std / sqrt(n_loads) noise"
+
+
+def _bootstrap(obj, resamples, starts):
+    """Warm-started local refits of (tau, T, s, g) to each resample, from each start
+    ``(tau0, x0)`` (the full-data optimum first); the better refit is kept. Returns the
+    (n_boot, 7) parameter samples (PARAMS order) and, per resample, the index of the start
+    whose refit won."""
+    full = obj.sigma
+    out, won = [], []
+    try:
+        for s in resamples:
+            obj.sigma = s
+            fits = [obj.fit_all(t0, x0, span=BOOT_SPAN, tol=(1e-8, 1e-10), max_nfev=60)
+                    for t0, x0 in starts]
+            k = int(np.argmin([f[2] for f in fits]))
+            tau, x, _ = fits[k]
+            R, T, nu = _to_material(x)
+            m = moduli(R, T, nu)
+            out.append([tau, R, T, nu, m["G_over_E1"], m["E2_over_E1"], m["nu12"]])
+            won.append(k)
+    finally:
+        obj.sigma = full
+    return np.array(out).reshape(-1, len(PARAMS)), np.array(won, np.int64)
+
+
 def _moduli_vec(p):
     m = moduli(p[1], p[2], p[3])
     return np.array([m["G_over_E1"], m["E2_over_E1"], m["nu12"]])
 
 
-def fit_profiles(profiles: xr.Dataset, *, map_size: int = MAP_SIZE) -> xr.Dataset:
+N_BOOT = 100                # bootstrap resamples (fit option)
+BOOT_SEED = 0
+
+
+def fit_profiles(profiles: xr.Dataset, *, map_size: int = MAP_SIZE, n_boot: int = N_BOOT,
+                 boot_seed: int = BOOT_SEED) -> xr.Dataset:
     """Fit (tau, R, T, nu21) to a Profiles dataset; returns the fit dataset.
 
     Variables: best ``tau`` (degree), ``R``, ``T``, ``nu21``, moduli ``G_over_E1``,
-    ``E2_over_E1``, ``nu12``, each with ``<name>_stderr`` (curvature method, see
-    docs/elastic.md); ``Delta_min``; ``Delta_tau(tau_grid)`` with ``R_tau``, ``T_tau``,
+    ``E2_over_E1``, ``nu12``, each with ``<name>_stderr`` (the bootstrap standard error over
+    ``n_boot`` resamples of layers and loads, seed ``boot_seed``; NaN if ``n_boot`` < 2) and
+    ``<name>_curvature_se`` (curvature of chi^2: a diagnostic, a lower bound); the samples
+    ``bootstrap(boot, parameter)``; ``Delta_min``; ``Delta_tau(tau_grid)`` with ``R_tau``, ``T_tau``,
     ``nu21_tau`` (best material at each tau, Fig. 3b); ``Delta_RT(R_grid, T_grid)`` at the
     best tau and nu21 (Fig. 3a; NaN where (R, T, nu21) is not a material); and the model
     profiles ``sigma_fit(theta, component, t)``. Raises ValueError for bad input.
@@ -350,6 +432,24 @@ def fit_profiles(profiles: xr.Dataset, *, map_size: int = MAP_SIZE) -> xr.Datase
         Jm[:, k] = (_moduli_vec(p_best + dp) - _moduli_vec(p_best - dp)) / (2 * dp[k])
     cov_m = Jm @ cov @ Jm.T
     m = moduli(R_b, T_b, nu_b)
+
+    # bootstrap: warm-started local refits from the optimum and from the best other basin
+    if n_boot < 0:
+        raise ValueError(f"n_boot must be >= 0, got {n_boot}")
+    starts = [(tau_b, x_b)]
+    others = [i for i in _local_minima(D)
+              if abs((tau_grid[i] - tau_b + 90.0) % 180.0 - 90.0) >= BOOT_OTHER_BASIN]
+    if others:
+        starts.append((float(tau_grid[others[0]]), X[others[0]]))
+    resamples, boot_method = _resample_means(profiles, theta, sigma, std, n_loads, n_boot,
+                                             boot_seed)
+    boot, won = _bootstrap(obj, resamples, starts)
+    if boot.shape[0]:
+        # tau is an axis (mod 180): samples unwrapped around the best value
+        boot[:, 0] = tau_b + (boot[:, 0] - tau_b + 90.0) % 180.0 - 90.0
+    best_vec = np.array([tau_b, R_b, T_b, nu_b, m["G_over_E1"], m["E2_over_E1"], m["nu12"]])
+    boot_se = (boot.std(axis=0, ddof=1) if boot.shape[0] >= 2
+               else np.full(len(PARAMS), np.nan))
 
     # the map Delta(R, T) at the best tau and nu21
     T_ax = np.linspace(max(T_BOUNDS[0], 0.5 * T_b), min(T_BOUNDS[1], 1.5 * T_b), map_size)
@@ -383,11 +483,24 @@ def fit_profiles(profiles: xr.Dataset, *, map_size: int = MAP_SIZE) -> xr.Datase
                        math.sqrt(cov_m[1, 1])),
         "nu12": (m["nu12"], one, "Poisson coefficient nu12", math.sqrt(cov_m[2, 2])),
     }
-    for name, (v, u, ln, se) in scalars.items():
+    for k, (name, (v, u, ln, se)) in enumerate(scalars.items()):
         out[name] = ((), v, attrs(u, ln, ancillary_variables=f"{name}_stderr"))
-        out[f"{name}_stderr"] = ((), se, attrs(
-            u, f"standard error of {name} (curvature of chi^2, Gauss-Newton)",
+        out[f"{name}_stderr"] = ((), float(boot_se[k]), attrs(
+            u, f"standard error of {name}: {boot_method}, {boot.shape[0]} resamples",
             standard_name_modifier="standard_error"))
+        out[f"{name}_curvature_se"] = ((), se, attrs(
+            u, f"diagnostic only, not an uncertainty: curvature of chi^2 (Gauss-Newton) for "
+               f"{name}, a lower bound (correlated points, systematic misfit)"))
+    out["bootstrap"] = (("boot", "parameter"), boot, attrs(
+        "1", f"refitted parameters of each resample ({boot_method}); tau unwrapped around "
+             "the best tau (degree)"))
+    out = out.assign_coords(parameter=("parameter", list(PARAMS), {"long_name": "fit parameter"}),
+                            boot=("boot", np.arange(boot.shape[0]),
+                                  attrs("1", "bootstrap resample index")))
+    frac = float(np.mean(won > 0)) if won.size else float("nan")
+    out["bootstrap_other_basin_fraction"] = ((), frac, attrs(
+        "1", "fraction of resamples whose best refit started from the best other local "
+             f"minimum of Delta(tau) (at least {BOOT_OTHER_BASIN} degrees away)"))
     out["Delta_min"] = ((), d_b, attrs(one, "minimum of Delta (Eq. DefDelta)"))
     out["chi2_reduced"] = ((), chi2_red, attrs(
         one, "reduced chi^2 with the errors of the mean sigma_std/sqrt(n_loads)"))
@@ -403,8 +516,12 @@ def fit_profiles(profiles: xr.Dataset, *, map_size: int = MAP_SIZE) -> xr.Datase
         "title": "orthotropic elastic fit of stress-response profiles",
         "depth": depth, "w_F": w_F, "n_loads": n_loads,
         "period_over_h": period if period is not None else "none (infinite slab)", "n_points_per_profile": t.size,
-        "uncertainty_method": "curvature of chi^2 (Gauss-Newton), errors of the mean "
-                              "sigma_std/sqrt(n_loads), scaled by reduced chi^2 when > 1",
+        "uncertainty_method": boot_method,
+        "n_boot": int(n_boot), "boot_seed": int(boot_seed),
+        "bootstrap_starts_tau": [float(t0) for t0, _ in starts],
+        "curvature_method": "curvature of chi^2 (Gauss-Newton), errors of the mean "
+                            "sigma_std/sqrt(n_loads), scaled by reduced chi^2 when > 1 "
+                            "(diagnostic: *_curvature_se)",
         "n_model_evaluations": model.n_eval,
     })
     for k in ("h", "n_layers", "prep", "alpha"):

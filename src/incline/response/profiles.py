@@ -142,7 +142,10 @@ def reduce_profiles(dsets) -> xr.Dataset:
     2 loads). ``h`` is the mean thickness of the layers
     (each layer is scaled by its own h), ``depth`` the mean of their depths (units of h),
     ``load_depth`` the mean depth of the load grains' centres below the surface (<d>) and
-    ``load_depth_over_h`` the mean of that over each layer's h.
+    ``load_depth_over_h`` the mean of that over each layer's h. ``sigma_load`` (load, theta,
+    component, t) keeps every load's profiles and ``layer_of_load`` its layer (0 ..
+    n_layers - 1, in the order of the layers' first files): the independent samples that
+    the fit's bootstrap resamples.
     """
     dsets = list(dsets)
     if not dsets:
@@ -191,6 +194,10 @@ def reduce_profiles(dsets) -> xr.Dataset:
     ldh = np.concatenate([d["load_depth"].values / d.attrs["h"] for d in use])
     ref = use[0]
     coords = {c: ref[c] for c in ("theta", "component", "t")}
+    # per-load profiles and the layer of each load, for the fit's bootstrap
+    layer_ids = {kk: i for i, kk in enumerate(per_layer)}
+    layer_of = np.concatenate([np.full(d.sizes["load"], layer_ids[kk], np.int64)
+                               for kk, d in zip(keys, dsets) if id(d) in ids])
     out = xr.Dataset({
         "sigma": (("theta", "component", "t"), mean,
                   attrs("1", "mean bottom stress response sigma_ij h / F0 over loads",
@@ -202,6 +209,11 @@ def reduce_profiles(dsets) -> xr.Dataset:
         "n_loads_used": (("theta",), n_used.astype(np.int64),
                          attrs("1", "loads averaged at each theta (all, but for incremental "
                                "loads with no quasi-static path to F0)")),
+        "sigma_load": (("load", "theta", "component", "t"), s,
+                       attrs("1", "bottom stress response sigma_ij h / F0 of each load (NaN: "
+                             "no quasi-static path at that theta)")),
+        "layer_of_load": (("load",), layer_of,
+                          attrs("1", "index of the layer of each load (0 .. n_layers - 1)")),
     }, coords=coords)
     out.attrs.update({
         "h": float(hs.mean()), "h_min": float(hs.min()), "h_max": float(hs.max()),
