@@ -14,6 +14,7 @@ import sys
 SUBCOMMAND_MODULES = [
     "incline.dem.cli",
     "incline.elastic.cli",
+    "incline.homogenise.cli",
     "incline.prepare.cli",
     "incline.response.cli",
     "incline.micro.cli",

@@ -135,6 +135,45 @@ def _read_alpha_c(path) -> dict:
     return out
 
 
+# ---------------------------------------------------------------- direct elastic tensor
+DIRECT_KIND = "elastic_direct_aggregate"     # incline.homogenise.direct.KIND
+DIRECT_NUMBERS = {"tau": "tau_direct", "G_over_E1": "G_over_E1_direct",
+                  "E2_over_E1": "E2_over_E1_direct", "nu21": "nu21_direct",
+                  "R": "R_direct", "T": "T_direct", "En_over_Et": "En_over_Et_direct"}
+
+
+def _direct_variables(ds, direct, P, A) -> xr.Dataset:
+    """``<name>_direct`` and ``<name>_direct_stderr`` (prep, alpha) from the aggregates of
+    ``incline elastic-direct-aggregate`` (NaN where there is none), and
+    ``n_layers_direct``."""
+    nP, nA = len(P), len(A)
+    val = {k: np.full((nP, nA), np.nan) for k in DIRECT_NUMBERS}
+    err = {k: np.full((nP, nA), np.nan) for k in DIRECT_NUMBERS}
+    nlay = np.zeros((nP, nA), np.int64)
+    meta = {}
+    for d in direct:
+        p, a = _pa(d)
+        if p not in P:
+            continue
+        i, j = P.index(p), _index(A, a)
+        nlay[i, j] = int(d.attrs.get("n_layers", 0))
+        for k in DIRECT_NUMBERS:
+            if k in d:
+                val[k][i, j] = float(d[k].values)
+                meta[k] = dict(d[k].attrs)
+            if f"{k}_stderr" in d:
+                err[k][i, j] = float(d[f"{k}_stderr"].values)
+    for k, name in DIRECT_NUMBERS.items():
+        m = {kk: v for kk, v in meta.get(k, {"units": "1", "long_name": k}).items()
+             if kk != "ancillary_variables"}
+        ds[name] = (("prep", "alpha"), val[k], dict(m, ancillary_variables=f"{name}_stderr"))
+        ds[f"{name}_stderr"] = (("prep", "alpha"), err[k], attrs(
+            m.get("units", "1"), f"standard error of {name} (bootstrap over layers)"))
+    ds["n_layers_direct"] = (("prep", "alpha"), nlay, attrs(
+        "1", "static layers in the direct elastic tensor"))
+    return ds
+
+
 def collect(outcomes, profiles=(), fits=(), micro=(), alpha_c=(), snapshot=None,
             sliding=None, preps=None, scale="", config=None) -> xr.Dataset:
     """The summary dataset (module docstring). Arguments are paths (or, for ``outcomes``,
@@ -142,15 +181,18 @@ def collect(outcomes, profiles=(), fits=(), micro=(), alpha_c=(), snapshot=None,
     out_ds = outcomes if isinstance(outcomes, xr.Dataset) else read_netcdf(outcomes)
     prof = [read_netcdf(p) for p in profiles]
     fit = [read_netcdf(p) for p in fits]
+    # aggregates of the direct elastic tensor may come among the fits (_direct_variables)
+    direct = [d for d in fit if d.attrs.get("kind") == DIRECT_KIND]
+    fit = [d for d in fit if d.attrs.get("kind") != DIRECT_KIND]
     mic = [read_netcdf(p) for p in micro]
     scans = [_read_alpha_c(p) for p in alpha_c]
 
     lp = [str(p) for p in out_ds["layer_prep"].values]
     la = out_ds["layer_alpha"].values.astype(float)
     ls = out_ds["layer_seed"].values.astype(np.int64)
-    seen = set(lp) | {_pa(d)[0] for d in prof + fit + mic}
+    seen = set(lp) | {_pa(d)[0] for d in prof + fit + mic + direct}
     P = [p for p in (preps or PREPS) if p in seen or preps]
-    A = sorted({_key(a) for a in la} | {_key(_pa(d)[1]) for d in prof + fit + mic})
+    A = sorted({_key(a) for a in la} | {_key(_pa(d)[1]) for d in prof + fit + mic + direct})
     S = sorted(set(int(s) for s in ls))
     nP, nA, nS = len(P), len(A), len(S)
     coords = {
@@ -277,6 +319,9 @@ def collect(outcomes, profiles=(), fits=(), micro=(), alpha_c=(), snapshot=None,
         ds["T_map"] = (("prep", "alpha", "T_index"), tmap, attrs("1", "T of the Delta(R, T) map"))
         ds["Delta_RT"] = (("prep", "alpha", "R_index", "T_index"), drt, attrs(
             "1", "Delta at the best tau and nu21 over the (R, T) map"))
+
+    if direct:
+        ds = _direct_variables(ds, direct, P, A)
 
     # micro aggregates
     if mic:

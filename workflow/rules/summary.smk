@@ -8,6 +8,7 @@ rule collect:
         outcomes=rules.outcomes.output.outcomes,
         micro=[f"{RES}/micro_aggregate/{p}/alpha{a}.nc" for p in PREPS for a in ALPHAS[p]],
         alpha_c=expand(f"{RES}/alpha_c/{{prep}}.nc", prep=SCAN_PREPS),
+        direct=direct_inputs,
     output:
         summary=f"{RES}/summary.nc",
     log:
@@ -22,7 +23,7 @@ rule collect:
         runtime=resource("collect", "runtime"),
     params:
         scale=SCALE,
-        design=lambda wildcards, input: collect_options(input),
+        design=lambda wildcards, input: collect_options_direct(input),
         preps=" ".join(PREPS),
         thetas=" ".join(str(t) for t in P["thetas"]),
         code=source_hash("incline.collect", "incline.workflow_cli"),

@@ -129,6 +129,23 @@ $defs:
         description: further options of `incline fit`, name -> value
         type: object
         default: {}
+      elastic_direct:
+        description: >
+          the direct elastic tensor of each static layer (incline elastic-direct): the
+          relaxed band (depth / h), the margin (<d>) between it and the measured band, and
+          the bootstrap resamples over layers of the aggregate
+        type: object
+        additionalProperties: false
+        properties:
+          window:
+            type: array
+            items: {type: number, minimum: 0, maximum: 1}
+            minItems: 2
+            maxItems: 2
+            default: [0.15, 0.85]
+          margin: {type: number, minimum: 0, default: 2.0}
+          n_boot: {type: integer, minimum: 0, default: 200}
+        default: {window: [0.15, 0.85], margin: 2.0, n_boot: 200}
       micro_epsilon:
         description: quasi-sliding threshold, mobilisation >= 1 - epsilon
         type: number
@@ -188,6 +205,8 @@ $defs:
           collect: {$ref: "#/$defs/rule_resources"}
           figures: {$ref: "#/$defs/rule_resources"}
           table1: {$ref: "#/$defs/rule_resources"}
+          elastic_direct: {$ref: "#/$defs/rule_resources"}
+          elastic_direct_aggregate: {$ref: "#/$defs/rule_resources"}
         default: {}
 
 properties:
@@ -221,6 +240,7 @@ properties:
   F0: {$ref: "#/$defs/params/properties/F0"}
   fit_options: {$ref: "#/$defs/params/properties/fit_options"}
   micro_epsilon: {$ref: "#/$defs/params/properties/micro_epsilon"}
+  elastic_direct: {$ref: "#/$defs/params/properties/elastic_direct"}
   alpha_c: {$ref: "#/$defs/params/properties/alpha_c"}
   figures: {$ref: "#/$defs/params/properties/figures"}
   resources: {$ref: "#/$defs/params/properties/resources"}

@@ -87,3 +87,10 @@ def orthotropic_from_stiffness(C) -> dict:
             "G_over_E1": G / E1, "E2_over_E1": T, "E1": E1,
             "coupling": math.sqrt(Sp[0, 2] ** 2 + Sp[1, 2] ** 2) / np.linalg.norm(Sp),
             "asymmetry": float(np.linalg.norm(C - C.T) / np.linalg.norm(C))}
+
+
+def directional_modulus(C, psi):
+    """Young modulus ``1 / S'_11`` along the direction at ``psi`` degrees from +n towards +t
+    (uniaxial stress along it), for a Voigt stiffness ``C`` (nn, tt, tn), units of C."""
+    S = np.linalg.inv(0.5 * (np.asarray(C, float) + np.asarray(C, float).T))
+    return np.array([1.0 / rotated_compliance(S, p)[0, 0] for p in np.atleast_1d(psi)])
