@@ -26,6 +26,7 @@ scales:
     n_loads: 4
     thetas: [0, -60]
     coarse_graining_w: 3.0
+    fit_options: {n_boot: 30}
     alpha_c:
       preps: [GG, RL, AV]
       alphas: [14, 20, 26]

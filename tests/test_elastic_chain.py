@@ -8,6 +8,12 @@ loads' profiles scatter like those of a disordered packing. Two orientations tha
 symmetry of the problem maps onto each other (15.4 and 54 degrees; the mirror t -> -t
 gives -gamma, a swap of n and t 90 - gamma). The direct tensor of the same layers
 (incline.homogenise) is the independent answer for the moduli.
+
+The continuum description itself has a systematic error on this lattice: the ordered
+lattice (no dilution, no scatter) comes back at 13.0 instead of 15.4 degrees (13.3 at twice
+the thickness) and at 53.9 instead of 54.0; the test measures it on the ordered lattice of
+the same orientation and adds it in quadrature to the bootstrap error of the disordered
+ensemble (3 layers x 12 loads: 0.6-0.8 degree).
 """
 import numpy as np
 import pytest
@@ -20,15 +26,15 @@ from incline.response.api import respond
 from incline.response.profiles import reduce_profiles
 
 
-def _chain(p, q, m, seeds=(0, 1, 2)):
+def _chain(p, q, m, seeds=(0, 1, 2), dilution=0.15, n_boot=30):
     responses, direct = [], []
     for seed in seeds:
-        ds = rhombic_layer(36.0, p, q, m=m, thickness=16.0, dilution=0.15, seed=seed)
+        ds = rhombic_layer(36.0, p, q, m=m, thickness=16.0, dilution=dilution, seed=seed)
         C, _ = layer_stiffness_nt(ds)
         direct.append(C)
         responses.append(respond(ds, n_loads=12, method="linear", seed=seed))
     gamma = float(ds.attrs["lattice_gamma"])
-    fit = fit_profiles(reduce_profiles(responses), map_size=3, n_boot=30)
+    fit = fit_profiles(reduce_profiles(responses), map_size=3, n_boot=n_boot)
     return gamma, fit, orthotropic_from_stiffness(np.mean(direct, axis=0))
 
 
@@ -37,12 +43,15 @@ def test_known_stiff_axis_comes_back(p, q, m):
     gamma, fit, direct = _chain(p, q, m)
     tau, se = float(fit["tau"]), float(fit["tau_stderr"])
     assert np.isfinite(se) and se > 0
+    _, ordered, _ = _chain(p, q, m, seeds=(0,), dilution=0.0, n_boot=0)
+    systematic = abs((float(ordered["tau"]) - gamma + 90.0) % 180.0 - 90.0)
+    assert systematic < 3.0          # the continuum description of the ordered lattice
     diff = (tau - gamma + 90.0) % 180.0 - 90.0
-    # within three bootstrap standard errors of the known axis...
-    assert abs(diff) < 3 * se, (tau, se, gamma)
+    # within three total standard errors (bootstrap and the systematic) of the known axis...
+    assert abs(diff) < 3 * np.hypot(se, systematic), (tau, se, systematic, gamma)
     # ... and far from what a swap of n and t (90 - gamma) or a sign of t (-gamma) would give
     for wrong in (90.0 - gamma, -gamma):
-        assert abs((tau - wrong + 90.0) % 180.0 - 90.0) > 10 * se
+        assert abs((tau - wrong + 90.0) % 180.0 - 90.0) > 3 * np.hypot(se, systematic) + 10.0
     # the direct tensor of the same layers: same axis, and the fit's moduli near its own
     assert abs((direct["tau"] - gamma + 90.0) % 180.0 - 90.0) < 3.0
     assert float(fit["E2_over_E1"]) == pytest.approx(direct["E2_over_E1"], abs=0.1)

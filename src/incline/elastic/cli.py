@@ -9,7 +9,7 @@ def run_fit(args) -> int:
 
     profiles = read_netcdf(args.profiles)
     fit = fit_profiles(profiles, map_size=args.map_size, n_boot=args.n_boot,
-                       boot_seed=args.boot_seed)
+                       boot_seed=args.boot_seed, boot_levels=args.boot_levels)
     wildcards = {k: profiles.attrs[k] for k in ("prep", "alpha") if k in profiles.attrs}
     write_netcdf(fit, args.out, **wildcards)
     print(f"tau = {float(fit['tau']):.1f} +- {float(fit['tau_stderr']):.1f} deg, "
@@ -29,9 +29,13 @@ def register(sub):
     p.add_argument("--map-size", type=int, default=41,
                    help="points per axis of the Delta(R, T) map (default 41)")
     p.add_argument("--n-boot", type=int, default=100,
-                   help="bootstrap resamples (layers, then loads within layers) for the "
+                   help="bootstrap resamples (over layers, see --boot-levels) for the "
                         "standard errors (default 100; 0: none, errors NaN)")
     p.add_argument("--boot-seed", type=int, default=0,
                    help="seed of the bootstrap resamples (default 0)")
+    p.add_argument("--boot-levels", choices=("layers", "layers+loads"), default="layers",
+                   help="resample the layers with all their loads (default), or also the "
+                        "loads within each drawn layer (conservative: within-layer variance "
+                        "counted twice); a single layer: its loads")
     p.set_defaults(func=run_fit)
     return p

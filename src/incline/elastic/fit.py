@@ -23,8 +23,8 @@ Search (Delta(tau) is multimodal, so the global minimum is looked for explicitly
    nearest coarse optimum, keeping the better;
 3. refinement: (tau, R, T, nu21) together from the best grid point;
 4. the map Delta(R, T) at the best tau and nu21 (Fig. 3a);
-5. standard errors from a bootstrap over the independent samples (layers, then loads
-   within layers; ``_resample_means``): each resampled mean profile is refitted locally
+5. standard errors from a bootstrap over the independent samples (layers, or loads
+   within the single layer; ``_resample_means``): each resampled mean profile is refitted locally
    (tau within +-BOOT_SPAN) from the full-data optimum and from the best other local
    minimum of Delta(tau), keeping the better (``_bootstrap``). The curvature of chi^2
    (``_uncertainty``) is kept as a diagnostic (``*_curvature_se``).
@@ -331,12 +331,19 @@ def _local_minima(D):
     return sorted(idx, key=lambda i: D[i])
 
 
-def _resample_means(profiles, theta, sigma, std, n_loads, n_boot, seed):
+BOOT_LEVELS = ("layers", "layers+loads")
+
+
+def _resample_means(profiles, theta, sigma, std, n_loads, n_boot, seed, levels="layers"):
     """Generator of ``n_boot`` resampled mean profiles (Ntheta, 3, Nt), and the method.
 
-    With per-load profiles (``sigma_load``, ``layer_of_load`` of the Profiles dataset): a
-    two-level bootstrap, layers drawn with replacement, then loads with replacement within
-    each drawn layer (loads within one layer only when there is one layer); NaN profiles
+    With per-load profiles (``sigma_load``, ``layer_of_load`` of the Profiles dataset):
+    layers drawn with replacement, each drawn layer with all its loads (``levels =
+    "layers"``: the variance of the resampled mean is that of the grand mean, between- and
+    within-layer parts included), or with its loads drawn again with replacement
+    (``"layers+loads"``: counts the within-layer variance twice, a factor sqrt(2) on the
+    errors for independent loads; conservative); with a single layer, its loads are drawn
+    with replacement. NaN profiles
     (incremental loads without a quasi-static path) are left out of each mean, as in the
     ensemble. Without them: a parametric bootstrap, ``sigma + N(0, 1) sigma_std / sqrt(n_loads)``.
     The generator ``numpy.random.default_rng(seed)`` is consumed in a fixed order: the
@@ -347,14 +354,19 @@ def _resample_means(profiles, theta, sigma, std, n_loads, n_boot, seed):
               .transpose("load", "theta", "component", "t").values.astype(float))
         lay = np.asarray(profiles["layer_of_load"].values)
         groups = [np.flatnonzero(lay == k) for k in np.unique(lay)]
-        method = (f"bootstrap over {len(groups)} layers, then loads within each drawn layer"
-                  if len(groups) > 1 else "bootstrap over the loads of the single layer")
+        if levels not in BOOT_LEVELS:
+            raise ValueError(f"bootstrap levels must be one of {BOOT_LEVELS}, got {levels!r}")
+        many = len(groups) > 1
+        inner = levels == "layers+loads" or not many
+        method = ("bootstrap over the loads of the single layer" if not many else
+                  f"bootstrap over {len(groups)} layers" + (", then loads within each drawn layer"
+                                                            if inner else " (all loads of a drawn layer)"))
 
         def gen():
             for _ in range(n_boot):
-                chosen = rng.integers(0, len(groups), len(groups)) if len(groups) > 1 else [0]
+                chosen = rng.integers(0, len(groups), len(groups)) if many else [0]
                 idx = np.concatenate([groups[c][rng.integers(0, groups[c].size, groups[c].size)]
-                                      for c in chosen])
+                                      if inner else groups[c] for c in chosen])
                 with warnings.catch_warnings():
                     warnings.simplefilter("ignore", RuntimeWarning)   # all-NaN slices
                     m = np.nanmean(sl[idx], axis=0)
@@ -400,7 +412,7 @@ BOOT_SEED = 0
 
 
 def fit_profiles(profiles: xr.Dataset, *, map_size: int = MAP_SIZE, n_boot: int = N_BOOT,
-                 boot_seed: int = BOOT_SEED) -> xr.Dataset:
+                 boot_seed: int = BOOT_SEED, boot_levels: str = "layers") -> xr.Dataset:
     """Fit (tau, R, T, nu21) to a Profiles dataset; returns the fit dataset.
 
     Variables: best ``tau`` (degree), ``R``, ``T``, ``nu21``, moduli ``G_over_E1``,
@@ -442,7 +454,7 @@ def fit_profiles(profiles: xr.Dataset, *, map_size: int = MAP_SIZE, n_boot: int 
     if others:
         starts.append((float(tau_grid[others[0]]), X[others[0]]))
     resamples, boot_method = _resample_means(profiles, theta, sigma, std, n_loads, n_boot,
-                                             boot_seed)
+                                             boot_seed, boot_levels)
     boot, won = _bootstrap(obj, resamples, starts)
     if boot.shape[0]:
         # tau is an axis (mod 180): samples unwrapped around the best value

@@ -124,18 +124,26 @@ def fig3_fitting(ds, outdir, dpi=150):
         bx.plot(tau, d, "-", color=cmap[k], lw=1.2, label=f"α = {deg(a2)}")
         tb = float(ds["tau"].sel(prep=p, alpha=a2))
         bx.plot(tb, np.interp(tb, tau, d), "*", color=cmap[k], ms=9, mec="k", mew=0.4)
+        se = float(ds["tau_stderr"].sel(prep=p, alpha=a2)) if "tau_stderr" in ds else np.nan
+        if np.isfinite(se):      # the bootstrap standard error of tau
+            bx.errorbar(tb, np.interp(tb, tau, d), xerr=se, color=cmap[k], capsize=2, lw=0.8)
+        if "tau_direct" in ds and np.isfinite(float(ds["tau_direct"].sel(prep=p, alpha=a2))):
+            bx.axvline(float(ds["tau_direct"].sel(prep=p, alpha=a2)) % 180.0, color=cmap[k],
+                       ls=":", lw=1.0)
     bx.set_xlabel("orthotropic angle τ (deg)")
     bx.set_ylabel("Δ, best R, T, ν21 at each τ")
     bx.set_xlim(tau.min(), tau.max())
     bx.set_xticks(np.arange(0, 181, 30))
-    bx.set_title(f"(b) {p}: Δ(τ) (★ best τ)")
+    bx.set_title(f"(b) {p}: Δ(τ) (★ best τ ± bootstrap s.e.; dotted: direct τ)"
+                 if "tau_direct" in ds else f"(b) {p}: Δ(τ) (★ best τ ± bootstrap s.e.)")
     bx.legend(loc="best")
     fig.tight_layout()
     return save(fig, outdir, "fig3_fitting", dpi)
 
 
 def fig4_moduli(ds, outdir, dpi=150):
-    """G/E1 and E2/E1 against alpha / alpha_c, all preparations, with error bars."""
+    """G/E1 and E2/E1 against alpha / alpha_c, all preparations, with bootstrap error bars;
+    open symbols: the direct tensor, where collected."""
     fig, axes = plt.subplots(1, 2, figsize=(8.0, 3.2))
     if not has(ds, "G_over_E1", "E2_over_E1"):
         for ax in axes:
@@ -159,6 +167,12 @@ def fig4_moduli(ds, outdir, dpi=150):
             e = ds[f"{name}_stderr"].sel(prep=p, alpha=al).values
             ax.errorbar(x, y, yerr=e, fmt=marker(p) + "-", color=color(p), ms=4, lw=0.8,
                         capsize=2, label=NAMES.get(p, p))
+            dn = f"{name}_direct"
+            if dn in ds and np.isfinite(ds[dn].sel(prep=p, alpha=al).values).any():
+                ax.errorbar(x, ds[dn].sel(prep=p, alpha=al).values,
+                            yerr=ds[f"{dn}_stderr"].sel(prep=p, alpha=al).values,
+                            fmt=marker(p) + "--", color=color(p), mfc="white", ms=4, lw=0.6,
+                            capsize=2, label=f"{NAMES.get(p, p)}, direct tensor")
     axes[0].set_ylabel("G / E1")
     axes[1].set_ylabel("E2 / E1")
     for tag, ax in zip("ab", axes):
