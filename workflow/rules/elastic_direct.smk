@@ -2,13 +2,7 @@
 # (incline elastic-direct: bulk window, affine boundary, relaxed inside), and its aggregate
 # per (prep, alpha) with a bootstrap over layers (docs/elastic.md, "Direct tensor").
 
-ED = P["elastic_direct"]
-
-
-def direct_resource(rule, key):
-    """The config's resources entry of the rule, else a small job's (these are one sparse
-    LU per layer, or a few tensors)."""
-    return int(P["resources"].get(rule, {}).get(key, {"mem_mb": 2000, "runtime": 20}[key]))
+include: "elastic_direct_common.smk"
 
 
 rule elastic_direct:
@@ -57,20 +51,3 @@ rule elastic_direct_aggregate:
     shell:
         "incline elastic-direct-aggregate {input.direct} --n-boot {params.n_boot}"
         " --out {output.aggregate} > {log} 2>&1"
-
-
-def direct_inputs(wildcards):
-    """The direct-tensor aggregates of the (prep, alpha) that have a static layer."""
-    return [f"{RES}/elastic_direct_aggregate/{p}/alpha{a}.nc" for p, a in static_pairs()]
-
-
-def collect_options_direct(input):
-    """collect_options, with the direct-tensor aggregates passed among the fits (incline
-    collect recognises them by their `kind` attribute)."""
-    opts = collect_options(input)
-    extra = list(input.direct) if "direct" in input.keys() else []
-    if extra:
-        fits = list(input.fits) if "fits" in input.keys() else []
-        # a repeated --fits replaces the first: this one lists every file
-        opts += " " + " ".join(["--fits"] + fits + extra)
-    return opts

@@ -80,7 +80,7 @@ def write_table1(ds, outdir):
     scale = ds.attrs.get("scale", "")
     md.append("")
     md.append(f"Elastic parameters of the fits (scale `{scale}`), ± one standard error "
-              "(bootstrap over layers, then loads within each layer; a single layer: over its "
+              "(bootstrap over the layers, each with all its loads; a single layer: over its "
               "loads)." + (" Direct: the same numbers of the tangent-stiffness tensor of the "
                            "layers' bulk (bootstrap over layers)." if direct else ""))
     paths[1].write_text("\n".join(md) + "\n")
