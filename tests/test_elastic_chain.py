@@ -9,11 +9,10 @@ symmetry of the problem maps onto each other (15.4 and 54 degrees; the mirror t 
 gives -gamma, a swap of n and t 90 - gamma). The direct tensor of the same layers
 (incline.homogenise) is the independent answer for the moduli.
 
-The continuum description itself has a systematic error on this lattice: the ordered
-lattice (no dilution, no scatter) comes back at 13.0 instead of 15.4 degrees (13.3 at twice
-the thickness) and at 53.9 instead of 54.0; the test measures it on the ordered lattice of
-the same orientation and adds it in quadrature to the bootstrap error of the disordered
-ensemble (3 layers x 12 loads: 0.6-0.8 degree).
+The continuum description itself has a systematic error on this lattice (a couple of
+degrees; docs/elastic.md gives the measured values): the test measures it on the ordered
+lattice (no dilution, no scatter) of the same orientation and adds it in quadrature to
+the bootstrap error of the disordered ensemble (3 layers x 12 loads).
 """
 import numpy as np
 import pytest

@@ -27,7 +27,7 @@ def test_rotated_lattice(p, q):
     C, _ = stiffness_voigt_sim(ds)
     Ca = rhombic_stiffness(36.0, gamma)
     # the affine boundary and the free surface perturb the discs' rotations (the rolling
-    # "gear" mode of this bipartite contact network does not decay): 0.1-0.15 % measured
+    # "gear" mode of this bipartite contact network does not decay): docs/elastic.md
     assert np.abs(C - Ca).max() < 5e-3 * np.abs(Ca).max()
     r = orthotropic_from_stiffness(to_nt(C))
     ra = orthotropic_from_stiffness(to_nt(Ca))
