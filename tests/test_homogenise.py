@@ -49,3 +49,16 @@ def test_window_checks():
     flow = ds.copy(); flow.attrs["outcome"] = "flowing"
     with pytest.raises(ValueError, match="not static"):
         stiffness_voigt_sim(flow)
+
+
+def test_band_and_window_do_not_matter_for_a_homogeneous_lattice():
+    # a homogeneous material: the tensor of a thin band inside a wide relaxed window is the
+    # tensor of the default window (both equal the closed form)
+    ds = rhombic_layer(36.0, 1, 0, m=8, thickness=20.0)
+    Ca = rhombic_stiffness(36.0, 0.0)
+    for window, band in (((0.05, 0.95), (0.4, 0.6)), ((0.3, 0.7), (0.4, 0.6)),
+                         ((0.05, 0.95), (0.1, 0.3))):
+        C, _ = stiffness_voigt_sim(ds, window=window, band=band)
+        assert np.abs(C - Ca).max() < 1e-9 * np.abs(Ca).max(), (window, band)
+    with pytest.raises(ValueError, match="inside the window"):
+        stiffness_voigt_sim(ds, window=(0.3, 0.7), band=(0.2, 0.6))

@@ -22,7 +22,8 @@ zero). Rotations of every mobile grain are free. The fluctuation solves
 ``K_ff u_f = -sum_c L_c^T K_c q_aff`` (regularised as the linear response, ``reg`` times
 ``kn`` on translations and ``kn R^2`` on rotations, then refined against the
 unregularised matrix). The stress change (compression positive) is the Love-Weber sum
-over the measurement band ``[window[0] h + margin, window[1] h - margin]``:
+over the measurement band ``[window[0] h + margin, window[1] h - margin]`` (or ``band``,
+fractions of h inside the window, for a depth profile):
 
     dsigma_ab = (1 / (L b)) sum_c w_c dF_a l_b ,
 
@@ -90,7 +91,7 @@ def _frame(ds):
     return ys
 
 
-def stiffness_voigt_sim(ds, *, window=WINDOW, margin=MARGIN, eps=None, reg=None,
+def stiffness_voigt_sim(ds, *, window=WINDOW, margin=MARGIN, band=None, eps=None, reg=None,
                         return_details=False):
     """``(C_sim, info)``: the 3x3 stiffness in the simulation frame, Voigt order
     ``(xx, yy, xy)`` with engineering shear, tension positive, units of stress (<m> g / <d>),
@@ -106,10 +107,15 @@ def stiffness_voigt_sim(ds, *, window=WINDOW, margin=MARGIN, eps=None, reg=None,
         raise ValueError(f"window must satisfy 0 <= window[0] < window[1] <= 1 (fractions of h), "
                          f"got {window}")
     h = float(ds.attrs["h"]); L = float(ds.attrs["L"])
-    n_lo, n_hi = w0 * h + margin, w1 * h - margin
+    if band is None:
+        n_lo, n_hi = w0 * h + margin, w1 * h - margin
+    else:
+        n_lo, n_hi = (float(v) * h for v in band)
+        if not w0 <= band[0] < band[1] <= w1:
+            raise ValueError(f"band {band} must lie inside the window {window} (fractions of h)")
     if not (margin >= 0 and n_hi - n_lo >= 1.0):
         raise ValueError(f"measurement band [{n_lo:.2f}, {n_hi:.2f}] <d> (window {window} of "
-                         f"h = {h:.2f}, margin {margin}) must be at least 1 <d> thick")
+                         f"h = {h:.2f}, margin {margin}, band {band}) must be at least 1 <d> thick")
     kw = {}
     if eps is not None:
         kw["eps"] = eps
