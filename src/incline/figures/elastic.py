@@ -172,13 +172,13 @@ def fig4_moduli(ds, outdir, dpi=150):
                 ax.errorbar(x, ds[dn].sel(prep=p, alpha=al).values,
                             yerr=ds[f"{dn}_stderr"].sel(prep=p, alpha=al).values,
                             fmt=marker(p) + "--", color=color(p), mfc="white", ms=4, lw=0.6,
-                            capsize=2, label=f"{NAMES.get(p, p)}, direct tensor")
+                            capsize=2, label=f"{p}, direct tensor")
     axes[0].set_ylabel("G / E1")
     axes[1].set_ylabel("E2 / E1")
     for tag, ax in zip("ab", axes):
         ax.set_xlabel("α / α_c" if any_ac else "α (deg)")
         ax.set_title(f"({tag})")
-        ax.legend(loc="best")
+        ax.legend(loc="best", fontsize=7 if "G_over_E1_direct" in ds else None)
     if notes:
         fig.text(0.5, -0.03, "; ".join(notes), ha="center", fontsize=7.5)
     fig.tight_layout()
