@@ -98,7 +98,7 @@ def test_fig3_draws_delta_of_tau(summary, draw):
         np.testing.assert_array_equal(x, tau)
         np.testing.assert_array_equal(y, summary["Delta_tau"].sel(prep="GG", alpha=a).values)
     # the best-tau stars sit at the fitted tau
-    stars = sorted(float(x[0]) for x, y in line_data(bx) if x.size == 1)
+    stars = sorted(float(ln.get_xdata()[0]) for ln in bx.get_lines() if ln.get_marker() == "*")
     assert stars == sorted(float(summary["tau"].sel(prep="GG", alpha=a)) for a in shown)
     assert bx.get_xlabel() == "orthotropic angle τ (deg)"
     best = float(summary["tau"].sel(prep="GG", alpha=gg[-1]))
