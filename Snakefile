@@ -17,6 +17,7 @@ include: "workflow/rules/prepare.smk"
 include: "workflow/rules/response.smk"
 include: "workflow/rules/fit.smk"
 include: "workflow/rules/micro.smk"
+include: "workflow/rules/modes.smk"
 include: "workflow/rules/alpha_c.smk"
 include: "workflow/rules/summary.smk"
 

@@ -26,6 +26,7 @@ scales:
     n_loads: 4
     thetas: [0, -60]
     coarse_graining_w: 3.0
+    modes: {method: full}
     alpha_c:
       preps: [GG, RL, AV]
       alphas: [14, 20, 26]
@@ -45,6 +46,7 @@ scales:
     n_loads: 12
     thetas: [0, -60, 60]
     coarse_graining_w: 4.0
+    modes: {method: full}
     alpha_c:
       preps: [GG, RL, AV]
       # brackets the measured transitions at N = 300 (RL 18.25, AV 18.2, GG 27.0 deg,
@@ -70,6 +72,8 @@ scales:
     n_loads: 13
     thetas: [-60, -30, 0, 30, 60]
     coarse_graining_w: 6.0
+    # 10 800 dofs: the 200 lowest modes by shift-invert (docs/modes.md, "Speed and memory")
+    modes: {method: lowest, k: 200}
     alpha_c:
       preps: [GG, RL, AV]
       # brackets the measured transitions at N = 900 (RL 16.75, AV 16.5, GG 24.5 deg,

@@ -19,6 +19,7 @@ SUBCOMMAND_MODULES = [
     "incline.micro.cli",
     "incline.workflow_cli",
     "incline.resources",
+    "incline.modes.cli",  # after incline.workflow_cli: adds --modes to `incline collect`
 ]
 
 

@@ -349,3 +349,66 @@ def collect(outcomes, profiles=(), fits=(), micro=(), alpha_c=(), snapshot=None,
                      "n_layers_flowing": int((code == 0).sum())})
     return ds
 
+
+
+# ============================================================================ modes (issue 18)
+# The vibration-mode aggregates (``incline modes-aggregate``) into the summary; called by
+# ``incline collect --modes`` (incline.modes.cli). Kept apart from :func:`collect` on purpose.
+
+MODES_SCALARS = ("omega_star", "soft_fraction", "n_zero", "n_negative", "maxwell_count",
+                 "n_constraints", "omega_min", "mean_participation_soft",
+                 "mean_rotational_soft")
+
+
+def add_modes(ds: xr.Dataset, aggregates) -> xr.Dataset:
+    """``ds`` (a summary) with the Modes aggregates of each (prep, alpha): ``modes_<name>``
+    and ``modes_<name>_std`` on (prep, alpha, contact_rule) for the per-layer scalars of
+    :data:`MODES_SCALARS`, ``modes_dos`` (and its std) on (prep, alpha, contact_rule,
+    omega), ``modes_n_layers`` on (prep, alpha). NaN (0 layers) where a (prep, alpha) has
+    no aggregate. Raises ValueError for an aggregate outside the summary's design or on
+    another omega grid."""
+    aggregates = list(aggregates)
+    if not aggregates:
+        return ds
+    ref = aggregates[0]
+    P = [str(p) for p in ds["prep"].values]
+    A = ds["alpha"].values.astype(float)
+    rules = ref["contact_rule"].values
+    nP, nA, nR, nW = len(P), A.size, rules.size, ref.sizes["omega"]
+    out = ds.assign_coords(
+        contact_rule=("contact_rule", rules, dict(ref["contact_rule"].attrs)),
+        omega=("omega", ref["omega"].values, dict(ref["omega"].attrs)))
+    vals = {n: np.full((nP, nA, nR), np.nan) for n in MODES_SCALARS}
+    stds = {n: np.full((nP, nA, nR), np.nan) for n in MODES_SCALARS}
+    dos = np.full((nP, nA, nR, nW), np.nan)
+    dos_std = np.full((nP, nA, nR, nW), np.nan)
+    n_layers = np.zeros((nP, nA), np.int64)
+    for d in aggregates:
+        p, a = _pa(d)
+        if p not in P:
+            raise ValueError(f"modes aggregate of preparation {p!r} outside the summary's {P}")
+        if not np.array_equal(d["omega"].values, ref["omega"].values):
+            raise ValueError("modes aggregates on different omega grids")
+        i, j = P.index(p), _index(A, a)
+        for n in MODES_SCALARS:
+            vals[n][i, j] = d[n].transpose("contact_rule").values
+            stds[n][i, j] = d[f"{n}_std"].transpose("contact_rule").values
+        dos[i, j] = d["dos"].transpose("contact_rule", "omega").values
+        dos_std[i, j] = d["dos_std"].transpose("contact_rule", "omega").values
+        n_layers[i, j] = int(d.attrs.get("n_layers", 0))
+    dims = ("prep", "alpha", "contact_rule")
+    for n in MODES_SCALARS:
+        a = {k: v for k, v in ref[n].attrs.items() if k != "ancillary_variables"}
+        out[f"modes_{n}"] = (dims, vals[n], dict(a, ancillary_variables=f"modes_{n}_std"))
+        out[f"modes_{n}_std"] = (dims, stds[n], dict(
+            a, long_name=f"standard deviation over layers of: {a.get('long_name', n)}"))
+    a = {k: v for k, v in ref["dos"].attrs.items() if k != "ancillary_variables"}
+    out["modes_dos"] = (dims + ("omega",), dos, dict(a, ancillary_variables="modes_dos_std"))
+    out["modes_dos_std"] = (dims + ("omega",), dos_std, dict(
+        a, long_name="standard deviation over layers of D(omega)"))
+    out["modes_n_layers"] = (("prep", "alpha"), n_layers,
+                             attrs("1", "static layers in the modes aggregate"))
+    for k in ("omega_0", "soft_omega", "modes_method", "modes_k", "modes_epsilon"):
+        if k in ref.attrs:
+            out.attrs[k if k.startswith("modes_") else f"modes_{k}"] = ref.attrs[k]
+    return out

@@ -8,6 +8,9 @@ rule collect:
         outcomes=rules.outcomes.output.outcomes,
         micro=[f"{RES}/micro_aggregate/{p}/alpha{a}.nc" for p in PREPS for a in ALPHAS[p]],
         alpha_c=expand(f"{RES}/alpha_c/{{prep}}.nc", prep=SCAN_PREPS),
+        modes=lambda wildcards: [
+            f"{RES}/modes_aggregate/{p}/alpha{a}.nc" for p, a in static_pairs()
+        ],
     output:
         summary=f"{RES}/summary.nc",
     log:
@@ -25,11 +28,12 @@ rule collect:
         design=lambda wildcards, input: collect_options(input),
         preps=" ".join(PREPS),
         thetas=" ".join(str(t) for t in P["thetas"]),
-        code=source_hash("incline.collect", "incline.workflow_cli"),
+        code=source_hash("incline.collect", "incline.workflow_cli", "incline.modes.cli"),
     shell:
         "incline collect --scale {params.scale} --preps {params.preps}"
         " --outcomes {input.outcomes}"
-        " --micro {input.micro} --alpha-c {input.alpha_c} {params.design}"
+        " --micro {input.micro} --alpha-c {input.alpha_c} --modes {input.modes}"
+        " {params.design}"
         " --out {output.summary} > {log} 2>&1"
 
 
@@ -43,6 +47,7 @@ rule figures:
         *figure_outputs("fig4_moduli", "3. Elastic fit"),
         *figure_outputs("fig5_micro", "4. Contact network"),
         *figure_outputs("fig6_mobilisation", "4. Contact network"),
+        *figure_outputs("fig7_modes", "6. Vibration modes"),
     log:
         f"{LOGS}/figures.log",
     benchmark:

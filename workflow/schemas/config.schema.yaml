@@ -160,6 +160,17 @@ $defs:
           aspect: {type: number, exclusiveMinimum: 0, maximum: 10, default: 0.25}
           max_time: {type: number, exclusiveMinimum: 0, default: 150.0}
         default: {}
+      modes:
+        description: >
+          vibration modes of each static layer (incline modes, docs/modes.md): method full
+          (every mode, dense eigh: about 2 (3N)^2 doubles of memory) or lowest (the k lowest
+          modes by shift-invert; D(omega) and omega* then only up to the k-th frequency)
+        type: object
+        additionalProperties: false
+        properties:
+          method: {type: string, enum: [full, lowest], default: full}
+          k: {type: integer, minimum: 1, default: 200}
+        default: {}
       figures:
         description: figure output options
         type: object
@@ -188,6 +199,8 @@ $defs:
           collect: {$ref: "#/$defs/rule_resources"}
           figures: {$ref: "#/$defs/rule_resources"}
           table1: {$ref: "#/$defs/rule_resources"}
+          modes: {$ref: "#/$defs/rule_resources"}
+          modes_aggregate: {$ref: "#/$defs/rule_resources"}
         default: {}
 
 properties:
@@ -222,5 +235,6 @@ properties:
   fit_options: {$ref: "#/$defs/params/properties/fit_options"}
   micro_epsilon: {$ref: "#/$defs/params/properties/micro_epsilon"}
   alpha_c: {$ref: "#/$defs/params/properties/alpha_c"}
+  modes: {$ref: "#/$defs/params/properties/modes"}
   figures: {$ref: "#/$defs/params/properties/figures"}
   resources: {$ref: "#/$defs/params/properties/resources"}

@@ -1,4 +1,4 @@
-"""The paper's figures 1-6 and table 1, from the summary dataset alone (``incline.collect``);
+"""The paper's figures 1-6, figure 7 (vibration modes) and table 1, from the summary dataset alone (``incline.collect``);
 never runs a simulation. Matplotlib with the Agg backend; PNG and PDF.
 
 :func:`make_figures` writes them all (or ``only`` some) under a folder; each ``figN_*``
@@ -9,6 +9,7 @@ from __future__ import annotations
 from .elastic import fig2_profiles, fig3_fitting, fig4_moduli
 from .layers import fig1_layer
 from .micro import fig5_micro, fig6_mobilisation
+from .modes import fig7_modes
 from .table import write_table1
 
 FIGURES = {
@@ -18,6 +19,7 @@ FIGURES = {
     "fig4_moduli": fig4_moduli,
     "fig5_micro": fig5_micro,
     "fig6_mobilisation": fig6_mobilisation,
+    "fig7_modes": fig7_modes,
 }
 
 __all__ = ["FIGURES", "make_figures", "write_table1"] + list(FIGURES)

@@ -1,0 +1,84 @@
+"""``incline modes`` (one static layer), ``incline modes-aggregate`` (the seeds of one
+(prep, alpha)), and the ``--modes`` option of ``incline collect`` (the aggregates into the
+summary: :func:`incline.collect.add_modes`)."""
+from __future__ import annotations
+
+from ..io import read_netcdf, write_netcdf
+from . import defaults
+from .spectrum import METHODS
+
+_WILDCARDS = ("prep", "alpha", "seed")
+
+
+def register(sub):
+    p = sub.add_parser("modes", help="vibration modes of one static layer",
+                       description="Spectrum of the dynamical matrix M^-1/2 K M^-1/2 of a "
+                                   "static Layer's contact network, every contact sticking "
+                                   "and with the quasi-sliding contacts sliding: omega^2, "
+                                   "participation ratios, rotational fractions, D(omega), "
+                                   "omega*, zero modes against the rigidity count, maps of "
+                                   "the lowest modes (docs/modes.md).")
+    p.add_argument("layer", help="Layer netCDF file (incline prepare), static")
+    p.add_argument("--out", required=True, help="Modes netCDF file to write")
+    p.add_argument("--method", choices=METHODS, default="full",
+                   help="full: every mode (dense eigh); lowest: the K lowest by shift-invert "
+                        "(default %(default)s)")
+    p.add_argument("--k", type=int, default=defaults.K_LOWEST,
+                   help="modes computed with --method lowest (default %(default)s)")
+    p.add_argument("--epsilon", type=float, default=defaults.EPSILON,
+                   help="quasi-sliding threshold: mobilisation >= 1 - epsilon "
+                        "(default: the micro analysis's, %(default)s)")
+    p.add_argument("--n-maps", type=int, default=defaults.N_MAPS,
+                   help="lowest non-zero modes whose displacement maps are written "
+                        "(default %(default)s)")
+    p.set_defaults(func=run_modes)
+
+    a = sub.add_parser("modes-aggregate", help="aggregate Modes files of one (prep, alpha)",
+                       description="Mean, standard deviation and count over the static "
+                                   "layers of one (prep, alpha).")
+    a.add_argument("modes", nargs="+", help="Modes netCDF files (incline modes)")
+    a.add_argument("--out", required=True, help="aggregated netCDF file to write")
+    a.set_defaults(func=run_aggregate)
+
+    _extend_collect(sub)
+
+
+def run_modes(args) -> int:
+    from .analysis import analyse_layer
+    ds = analyse_layer(read_netcdf(args.layer), method=args.method, k=args.k,
+                       epsilon=args.epsilon, n_maps=args.n_maps)
+    write_netcdf(ds, args.out, **{k: ds.attrs[k] for k in _WILDCARDS if k in ds.attrs})
+    for r, rule in enumerate(ds["contact_rule"].values):
+        print(f"{rule}: {ds.attrs['n_dof']} dofs, {int(ds['n_zero'][r])} zero and "
+              f"{int(ds['n_negative'][r])} negative modes (rigidity count "
+              f"{int(ds['maxwell_count'][r])}), omega* = {float(ds['omega_star'][r]):.4g} omega_0")
+    return 0
+
+
+def run_aggregate(args) -> int:
+    from .analysis import aggregate
+    ds = aggregate([read_netcdf(path) for path in args.modes])
+    write_netcdf(ds, args.out, prep=ds.attrs["prep"], alpha=ds.attrs["alpha"])
+    return 0
+
+
+def _extend_collect(sub):
+    """Give ``incline collect`` (incline.workflow_cli) a ``--modes AGG...`` option: after the
+    summary is written, the Modes aggregates are added to it (``modes_*`` variables)."""
+    c = sub.choices.get("collect")
+    if c is None:
+        return
+    c.add_argument("--modes", nargs="*", default=[],
+                   help="Modes aggregates (incline modes-aggregate) of the static (prep, alpha)")
+    base = c.get_default("func")
+
+    def collect_with_modes(args) -> int:
+        rc = base(args)
+        if args.modes:
+            from ..collect import add_modes
+            ds = add_modes(read_netcdf(args.out), [read_netcdf(p) for p in args.modes])
+            write_netcdf(ds, args.out)
+            print(f"summary: modes of {len(args.modes)} (prep, alpha)")
+        return rc
+
+    c.set_defaults(func=collect_with_modes)
