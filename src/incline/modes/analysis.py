@@ -85,7 +85,8 @@ def analyse_layer(layer: xr.Dataset, **parameters) -> xr.Dataset:
         out["n_negative"][r] = neg.sum()
         out["n_constraints"][r] = cons
         out["maxwell_count"][r] = n - cons
-        out["omega_star"][r] = q.omega_star(dos[r], edges, defaults.SMOOTH_BINS)
+        out["omega_star"][r] = q.omega_star(dos[r], edges, defaults.SMOOTH_BINS,
+                                          defaults.DEBYE_FRACTION)
         out["soft_fraction"][r] = soft.sum() / n if top >= defaults.SOFT_OMEGA else np.nan
         out["omega_sq_min"][r] = w[0]
         out["omega_min"][r] = omega[0] if omega.size else np.nan
@@ -104,7 +105,7 @@ _LONG = {
     "n_negative": ("1", "unstable modes: omega^2 < -zero_tol kn/<m>"),
     "n_constraints": ("1", "contact constraints: 2 per contact with a tangential spring, 1 without"),
     "maxwell_count": ("1", "rigidity count 3 N_grains - constraints (a lower bound of n_zero minus states of self-stress)"),
-    "omega_star": ("1", "omega* / omega_0: maximum of D(omega)/omega (excess over the 2D Debye law)"),
+    "omega_star": ("1", "omega* / omega_0: end of the 2D Debye regime (D(omega)/omega below 0.8 of its maximum)"),
     "soft_fraction": ("1", "share of the modes with 0 < omega < soft_omega omega_0"),
     "omega_min": ("1", "lowest positive frequency / omega_0"),
     "omega_sq_min": ("g/<d>", "lowest eigenvalue omega^2"),

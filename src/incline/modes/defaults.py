@@ -18,9 +18,10 @@ DOS_BIN = 0.025
 DOS_MAX = 4.0
 # Soft modes: non-zero modes with omega < SOFT_OMEGA omega_0 (their fraction of the dofs).
 SOFT_OMEGA = 0.1
-# omega*: the maximum of the reduced DOS D(omega)/omega after a running mean over
-# SMOOTH_BINS bins (the 2D Debye law has D/omega constant).
+# omega*: where the reduced DOS D(omega)/omega (constant under the 2D Debye law), after a
+# running mean over SMOOTH_BINS bins, has fallen below DEBYE_FRACTION of its maximum.
 SMOOTH_BINS = 5
+DEBYE_FRACTION = 0.8
 
 # Spatial maps: the per-grain displacement fields of the N_MAPS lowest non-zero modes.
 N_MAPS = 6

@@ -55,11 +55,12 @@ def density_of_states(omega, n_dof, edges, omega_top=np.inf):
     return d
 
 
-def omega_star(dos, edges, smooth):
-    """Frequency (units of omega_0) of the maximum of the reduced DOS ``D(omega)/omega``
-    (constant under the 2D Debye law, D ~ omega), after a running mean over ``smooth``
-    bins: where D exceeds the Debye law most. NaN when the maximum lies at the last finite
-    bin (a partial spectrum that stops before it) or there is no positive mode."""
+def omega_star(dos, edges, smooth, fraction):
+    """End of the 2D Debye regime, units of omega_0: the reduced DOS ``D(omega)/omega`` is
+    constant under the Debye law (D ~ omega); after a running mean over ``smooth`` bins,
+    omega* is the first bin centre above its maximum where it has fallen below ``fraction``
+    of that maximum (D turning from ~ omega to its plateau). NaN when no mode is positive or
+    the fall lies beyond the computed bins (a partial spectrum; NaN bins at the top)."""
     centres = 0.5 * (edges[1:] + edges[:-1])
     red = dos / centres
     finite = np.isfinite(red)
@@ -68,9 +69,10 @@ def omega_star(dos, edges, smooth):
         return float("nan")
     r = np.convolve(red[:nv], np.ones(smooth) / smooth, mode="valid")
     i = int(np.argmax(r))
-    if nv < red.size and i == r.size - 1:
+    below = np.flatnonzero(r[i:] < fraction * r[i])
+    if below.size == 0:
         return float("nan")
-    return float(centres[i + smooth // 2])
+    return float(centres[i + below[0] + smooth // 2])
 
 
 def static_response(omega_sq, e, mass, f, positive):
