@@ -1,7 +1,8 @@
 """Figure 7: the vibration modes of the static layers against alpha / alpha_c (issue 18):
 (a) the low-frequency density of states D(omega) at the lowest and highest static angle of
-each preparation, (b) omega* (the maximum of D(omega)/omega), (c) the share of soft modes
-(omega < soft_omega omega_0), (d) zero modes against the rigidity count; every contact
+each preparation, (b) omega* (where D(omega)/omega falls below 0.8 of its maximum: the end of the 2D Debye
+regime), (c) the share of soft modes
+(omega < soft_omega omega_0), (d) zero modes and the rigidity count 3N - constraints; every contact
 sticking (filled, solid) and the quasi-sliding ones sliding (open, dashed). From the
 summary's ``modes_*`` variables only (incline.collect.add_modes)."""
 from __future__ import annotations
@@ -64,21 +65,22 @@ def draw_fig7(ds):
                                    ls=RULE_STYLE[rule]["ls"], mfc=RULE_STYLE[rule]["mfc"],
                                    label=f"{NAMES.get(p, p)}, {rule}")
                 cont.lines[0].set_gid(f"{name}:{p}:{rule}")
-        for rule in rules[:1]:
+        for rule in rules:
             y = ds["modes_maxwell_count"].sel(prep=p, alpha=al, contact_rule=rule).values
-            ln, = d.plot(x, np.maximum(y, 0), color=color(p), ls=":", lw=0.8)
+            ln, = d.plot(x, y, color=color(p), ls=":", lw=0.8, marker=marker(p), ms=2.5,
+                         mfc=RULE_STYLE[rule]["mfc"])
             ln.set_gid(f"maxwell_count:{p}:{rule}")
     xl = "α / α_c" if scaled else "α (deg)"
     a.set_xlabel("ω / ω_0"); a.set_ylabel("D(ω) (per dof, 1/ω_0)")
     a.set_title("(a) low-frequency density of states")
-    a.legend(fontsize=6, ncol=2, loc="upper left")
+    a.legend(fontsize=5.5, ncol=2, loc="lower right")
     b.set_xlabel(xl); b.set_ylabel("ω* / ω_0")
-    b.set_title("(b) ω*: maximum of D(ω)/ω")
+    b.set_title("(b) ω*: end of the Debye regime (D/ω < 0.8 max)")
     soft = float(ds.attrs.get("modes_soft_omega", np.nan))
     c.set_xlabel(xl); c.set_ylabel("share of the modes")
     c.set_title(f"(c) soft modes, 0 < ω < {soft:g} ω_0")
     d.set_xlabel(xl); d.set_ylabel("modes")
-    d.set_title("(d) zero modes (dotted: max(0, 3N - constraints))")
+    d.set_title("(d) zero modes; dotted: rigidity count 3N - constraints")
     b.legend(fontsize=6, loc="best")
     return fig, axes
 

@@ -16,8 +16,9 @@ NEGATIVE_TOL = ZERO_TOL
 # Density of states D(omega): linear bins of DOS_BIN omega_0 on [0, DOS_MAX] omega_0.
 DOS_BIN = 0.025
 DOS_MAX = 4.0
-# Soft modes: non-zero modes with omega < SOFT_OMEGA omega_0 (their fraction of the dofs).
-SOFT_OMEGA = 0.1
+# Soft modes: non-zero modes with omega < SOFT_OMEGA omega_0 (their fraction of the dofs;
+# about 1 % of the modes of an N = 900 layer, within the lowest 200 at N = 3600).
+SOFT_OMEGA = 0.2
 # omega*: where the reduced DOS D(omega)/omega (constant under the 2D Debye law), after a
 # running mean over SMOOTH_BINS bins, has fallen below DEBYE_FRACTION of its maximum.
 SMOOTH_BINS = 5

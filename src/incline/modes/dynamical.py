@@ -32,16 +32,13 @@ import scipy.sparse as sp
 import xarray as xr
 from scipy.sparse.csgraph import connected_components
 
+from ..cli import InputError  # bad user input: one line, exit status 2
 from ..layer import validate_layer
 from ..response.linear import LinearResponse
 from . import defaults
 
 _FIELDS = ("x", "y", "radius", "mass", "nx", "ny", "fn", "ft")
 _NEVER_SLIDING = -1.0   # eps of LinearResponse for which no contact counts as sliding
-
-
-class InputError(ValueError):
-    """A Layer that cannot be analysed (raised before any eigensolve)."""
 
 
 def check_layer(ds: xr.Dataset, *, require_static=True) -> None:

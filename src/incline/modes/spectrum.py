@@ -31,8 +31,9 @@ def lowest_modes(D, k, shift, vectors=True):
     eigenvalue for a positive semi-definite D: then the k lowest), by shift-invert Lanczos
     on one sparse LU of ``D - shift I``; sorted ascending."""
     n = D.shape[0]
-    if k >= n - 1:
-        return full_spectrum(D, vectors)
+    if k >= n - 1:                          # ARPACK needs k < n - 1: solve densely
+        w, v = full_spectrum(D, vectors)
+        return w[:k], (v[:, :k] if vectors else None)
     A = (D - shift * sp.identity(n, format="csc")).tocsc()
     lu = spla.splu(A)
     op = spla.LinearOperator((n, n), matvec=lu.solve, dtype=float)
