@@ -119,3 +119,15 @@ def test_bad_options(files, tmp_path, capsys):
     assert "k = 0" in capsys.readouterr().err
     assert main(["modes", str(layers[0]), "--epsilon", "1.5", "--out", str(tmp_path / "m.nc")]) == 2
     assert "epsilon" in capsys.readouterr().err
+
+
+def test_same_layer_same_numbers_bit_for_bit(files, tmp_path):
+    _, layers = files
+    for method in ("full", "lowest"):
+        a, b = tmp_path / f"a_{method}.nc", tmp_path / f"b_{method}.nc"
+        for out in (a, b):
+            assert main(["modes", str(layers[1]), "--method", method, "--k", "20",
+                         "--out", str(out)]) == 0
+        da, db = read_netcdf(a), read_netcdf(b)
+        for name in ("omega_sq", "participation", "rotational_fraction", "dos", "map_ux"):
+            np.testing.assert_array_equal(da[name].values, db[name].values)

@@ -137,3 +137,22 @@ def test_dataset_of_a_layer(layer):
     np.testing.assert_allclose(k["omega_sq"].values, w[:, :40], rtol=1e-8, atol=1e-8 * w.max())
     np.testing.assert_allclose(k["dos"].values[:, :2], ds["dos"].values[:, :2])
     assert np.isnan(k["dos"].values[:, -1]).all()
+
+
+def test_mechanisms_are_zero_or_unstable_never_stiff(layer, dm):
+    """On a displacement that keeps every normal (and, sticking, tangential) constraint, K
+    reduces to -sum fn/|l| (a_t.u)^2 <= 0 (the ft term needs a_n.u != 0): by min-max,
+    zero + negative modes >= 3N - constraints. With (nearly) every contact sliding the layer
+    is hypostatic and its prestress makes some mechanisms unstable; with the micro
+    analysis's epsilon nothing is."""
+    loose = DynamicalMatrix(layer, epsilon=0.99)
+    assert loose.quasi_sliding.mean() > 0.9
+    for d, rule in ((loose, "sliding"), (dm, "sliding"), (dm, "sticking")):
+        w, _ = full_spectrum(d.matrix(rule), vectors=False)
+        zero, neg, _ = classify(w, d.kn, ZERO_TOL, ZERO_TOL)
+        maxwell = d.ndof - d.constraints(rule)
+        assert zero.sum() + neg.sum() >= max(0, maxwell)
+        if d is loose:
+            assert maxwell > 0 and neg.sum() > 0 and zero.sum() > 0
+        else:
+            assert maxwell < 0 and neg.sum() == 0 and zero.sum() == 0
