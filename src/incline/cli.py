@@ -19,6 +19,7 @@ SUBCOMMAND_MODULES = [
     "incline.response.cli",
     "incline.micro.cli",
     "incline.workflow.cli",
+    "incline.modes.cli",
 ]
 
 

@@ -9,6 +9,9 @@ rule collect:
         micro=[f"{RES}/micro_aggregate/{p}/alpha{a}.nc" for p in PREPS for a in ALPHAS[p]],
         alpha_c=expand(f"{RES}/alpha_c/{{prep}}.nc", prep=SCAN_PREPS),
         direct=direct_inputs,
+        modes=lambda wildcards: [
+            f"{RES}/modes_aggregate/{p}/alpha{a}.nc" for p, a in static_pairs()
+        ],
     output:
         summary=f"{RES}/summary.nc",
     log:
@@ -30,7 +33,8 @@ rule collect:
     shell:
         "incline collect --scale {params.scale} --preps {params.preps}"
         " --outcomes {input.outcomes}"
-        " --micro {input.micro} --alpha-c {input.alpha_c} {params.design}"
+        " --micro {input.micro} --alpha-c {input.alpha_c} --modes {input.modes}"
+        " {params.design}"
         " --out {output.summary} > {log} 2>&1"
 
 
@@ -44,6 +48,7 @@ rule figures:
         *figure_outputs("fig4_moduli", "3. Elastic fit"),
         *figure_outputs("fig5_micro", "4. Contact network"),
         *figure_outputs("fig6_mobilisation", "4. Contact network"),
+        *figure_outputs("fig7_modes", "6. Vibration modes"),
     log:
         f"{LOGS}/figures.log",
     benchmark:

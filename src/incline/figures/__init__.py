@@ -1,4 +1,4 @@
-"""The paper's figures 1-6 and table 1, from the summary dataset alone (``incline.collect``);
+"""The paper's figures 1-6, figure 7 (vibration modes) and table 1, from the summary dataset alone (``incline.collect``);
 never runs a simulation. Matplotlib with the Agg backend; PNG and PDF.
 
 Each ``figN_*`` function takes the summary dataset and returns the matplotlib Figure it drew
@@ -11,6 +11,7 @@ from ._common import save
 from .elastic import fig2_profiles, fig3_fitting, fig4_moduli
 from .layers import fig1_layer
 from .micro import fig5_micro, fig6_mobilisation
+from .modes import fig7_modes
 from .table import write_table1
 
 FIGURES = {
@@ -20,6 +21,7 @@ FIGURES = {
     "fig4_moduli": fig4_moduli,
     "fig5_micro": fig5_micro,
     "fig6_mobilisation": fig6_mobilisation,
+    "fig7_modes": fig7_modes,
 }
 
 __all__ = ["FIGURES", "make_figures", "write_table1"] + list(FIGURES)

@@ -56,10 +56,13 @@ def _respond_batch(args) -> int:
 
 def _collect(args) -> int:
     from ..collect import collect
-    from ..io import write_netcdf
+    from ..io import read_netcdf, write_netcdf
     ds = collect(args.outcomes, profiles=args.profiles, fits=args.fits, micro=args.micro,
                  alpha_c=args.alpha_c, snapshot=args.snapshot, sliding=args.sliding,
                  preps=args.preps, scale=args.scale)
+    if args.modes:
+        from ..collect import add_modes
+        ds = add_modes(ds, [read_netcdf(p) for p in args.modes])
     write_netcdf(ds, args.out, config=vars(args) | {"func": None}, scale=args.scale)
     print(f"summary: {ds.sizes.get('prep', 0)} preparations, {ds.sizes.get('alpha', 0)} angles, "
           f"{int(ds['fit_status'].sum()) if 'fit_status' in ds else 0} fits, "
@@ -131,6 +134,8 @@ def register(sub):
     c.add_argument("--fits", nargs="*", default=[], help="fit files (incline fit)")
     c.add_argument("--micro", nargs="*", default=[], help="aggregated Micro files")
     c.add_argument("--alpha-c", nargs="*", default=[], help="alpha_c files (incline alpha-c)")
+    c.add_argument("--modes", nargs="*", default=[],
+                   help="Modes aggregates (incline modes-aggregate) of the static (prep, alpha)")
     c.add_argument("--snapshot", nargs=2, metavar=("LAYER", "MICRO"),
                    help="the layer of figure 1 and its Micro file")
     c.add_argument("--sliding", nargs=2, metavar=("LAYER", "MICRO"),
