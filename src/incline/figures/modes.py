@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ._common import NAMES, alpha_c, color, has, marker, no_data, plt, preps, save
+from ._common import NAMES, alpha_c, color, has, marker, no_data, plt, preps
 
 RULE_STYLE = {"sticking": dict(ls="-", mfc=None), "sliding": dict(ls="--", mfc="white")}
 LOW_OMEGA = 1.0          # panel (a) shows D(omega) for omega < LOW_OMEGA omega_0
@@ -85,6 +85,7 @@ def draw_fig7(ds):
     return fig, axes
 
 
-def fig7_modes(ds, outdir, dpi=150):
+def fig7_modes(ds):
+    """Figure 7 of the summary ``ds`` (see the module's docstring); returns the Figure."""
     fig, _ = draw_fig7(ds)
-    return save(fig, outdir, "fig7_modes", dpi=dpi)
+    return fig
