@@ -4,6 +4,7 @@ import pytest
 
 from incline import cli, io
 from incline.micro import aggregate, analyse_layer, flowing_placeholder
+from incline.response.synthetic import triangular_stack
 from test_micro_builders import jittered_layer, layer
 
 PARAMS = dict(band_bottom=1.5, band_top=1.5)
@@ -71,12 +72,17 @@ def test_placeholder_refuses_static_layer():
         flowing_placeholder(_static(1))
 
 
+def _balanced(seed):
+    """A static layer in exact equilibrium (``incline micro`` refuses unbalanced ones)."""
+    return triangular_stack(16, 10, alpha=12.0, seed=seed, prep="AV")
+
+
 def test_command_line(tmp_path, monkeypatch, capsys):
     monkeypatch.setenv("SOURCE_DATE_EPOCH", "0")
     paths = []
     for s in (1, 2):
         p = tmp_path / f"layer{s}.nc"
-        io.write_netcdf(_static(s), p)
+        io.write_netcdf(_balanced(s), p)
         paths.append(p)
     pf = tmp_path / "layer3.nc"
     io.write_netcdf(_flowing(3), pf)

@@ -59,6 +59,12 @@ def packing():
     return jittered_packing(36, 10, seed=7, frac_sliding=0.05)
 
 
+@pytest.fixture(scope="module")
+def balanced():
+    """A layer in exact equilibrium: `incline respond` refuses unbalanced static layers."""
+    return triangular_stack(24, 10)
+
+
 def test_sum_rules_linear_response(packing):
     r = respond(packing, [0.0, -60.0, 60.0], 4, seed=1)
     th = np.deg2rad(r.theta.values)
@@ -133,9 +139,9 @@ def test_flowing_layer_gives_no_load_and_is_skipped(packing):
         reduce_profiles([rf])
 
 
-def test_cli_respond_and_profiles(tmp_path, monkeypatch, packing):
+def test_cli_respond_and_profiles(tmp_path, monkeypatch, balanced):
     monkeypatch.setenv("SOURCE_DATE_EPOCH", "0")
-    lay = io.write_netcdf(packing, tmp_path / "layer.nc")
+    lay = io.write_netcdf(balanced, tmp_path / "layer.nc")
     outs = []
     for seed in (1, 2):
         o = tmp_path / f"resp{seed}.nc"
@@ -156,8 +162,9 @@ def test_cli_respond_and_profiles(tmp_path, monkeypatch, packing):
 
 @pytest.mark.parametrize("opts,rule", [(["--load-depth", "0", "1"], "depth band"),
                                        (["--surface-tol", "0.5"], "top layer")])
-def test_cli_load_depth_options(tmp_path, packing, opts, rule):
+def test_cli_load_depth_options(tmp_path, balanced, opts, rule):
     from incline.response.loads import choose_load_grains, load_depths
+    packing = balanced
     lay = io.write_netcdf(packing, tmp_path / "layer.nc")
     o = tmp_path / "resp.nc"
     assert cli.main(["respond", str(lay), "--theta", "0", "--loads", "4", "--seed", "3",
@@ -277,8 +284,8 @@ def test_loads_without_a_finite_profile_are_left_out_per_theta(packing):
     np.testing.assert_allclose(p.sigma_sem.values[1], p.sigma_std.values[1] / np.sqrt(3), rtol=1e-12)
 
 
-def test_cli_incremental_method(tmp_path, packing):
-    lay = io.write_netcdf(packing, tmp_path / "layer.nc")
+def test_cli_incremental_method(tmp_path, balanced):
+    lay = io.write_netcdf(balanced, tmp_path / "layer.nc")
     o = tmp_path / "resp.nc"
     assert cli.main(["respond", str(lay), "--theta", "0", "60", "--loads", "2", "--seed", "1",
                      "--method", "incremental", "--F0", "5", "--out", str(o)]) == 0

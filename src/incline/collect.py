@@ -22,6 +22,7 @@ import math
 import numpy as np
 import xarray as xr
 
+from .datasets import stamp
 from .io import attrs, read_netcdf
 
 PREPS = ("GG", "RL", "AV")
@@ -67,7 +68,7 @@ def layer_outcomes(paths) -> xr.Dataset:
     ds.attrs["title"] = "outcomes of the layers of the study"
     ds.attrs["n_static"] = int(sum(a["outcome"] == "static" for a in rows))
     ds.attrs["n_flowing"] = int(sum(a["outcome"] != "static" for a in rows))
-    return ds
+    return stamp(ds, "Outcomes")
 
 
 def _key(a) -> float:
@@ -347,5 +348,5 @@ def collect(outcomes, profiles=(), fits=(), micro=(), alpha_c=(), snapshot=None,
     ds.attrs.update({"title": "summary of the incline study", "scale": str(scale),
                      "n_layers": int((code >= 0).sum()), "n_layers_static": int((code == 1).sum()),
                      "n_layers_flowing": int((code == 0).sum())})
-    return ds
+    return stamp(ds, "Summary")
 

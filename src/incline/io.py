@@ -145,6 +145,26 @@ def write_netcdf(ds: xr.Dataset, path, config=None, **wildcards) -> Path:
     return path
 
 
+def check_output(path, option="--out") -> Path:
+    """Refuse, before any work, an output path that cannot be written: an existing
+    directory, a parent that is not a directory, or a folder without write permission
+    (InputError naming the option)."""
+    from .errors import InputError
+    p = Path(path)
+    if p.is_dir():
+        raise InputError(f"{option} {path}: is an existing directory, not a file")
+    parent = p.parent
+    while not parent.exists() and parent != parent.parent:
+        parent = parent.parent
+    if not parent.is_dir():
+        raise InputError(f"{option} {path}: {parent} is not a directory")
+    if not os.access(parent, os.W_OK | os.X_OK):
+        raise InputError(f"{option} {path}: the folder {parent} is not writable")
+    if p.exists() and not os.access(p, os.W_OK) and not os.access(p.parent, os.W_OK):
+        raise InputError(f"{option} {path}: not writable")
+    return p
+
+
 def read_netcdf(path) -> xr.Dataset:
     """Open a dataset fully into memory (the file is closed on return)."""
     with xr.open_dataset(path, engine="netcdf4") as ds:

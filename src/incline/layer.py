@@ -15,6 +15,7 @@ from __future__ import annotations
 import numpy as np
 import xarray as xr
 
+from .datasets import check, stamp
 from .io import attrs
 
 SURFACE_BIN = 2.0  # <d>, width of the bins that define the free surface
@@ -66,19 +67,11 @@ def make_layer_dataset(x, y, radius, mass, fixed, contact_i, contact_j, nx, ny, 
                          dt=float(dt), seed=int(seed), prep=str(prep), outcome=str(outcome),
                          h=float(h), y_surface=float(ys), y_base=float(yb)))
     ds.attrs.update(extra_attrs)
-    return ds
+    return stamp(ds, "Layer")
 
 
 def validate_layer(ds: xr.Dataset, require_static: bool = False) -> None:
-    """Raise ValueError naming what is missing or wrong in a Layer dataset."""
-    need_vars = ["x", "y", "radius", "mass", "fixed", "contact_i", "contact_j", "nx", "ny", "fn", "ft"]
-    missing = [v for v in need_vars if v not in ds]
-    if missing:
-        raise ValueError(f"layer dataset lacks variables {missing}")
-    need_attrs = ["alpha", "mu", "kn", "kt", "L", "outcome", "h"]
-    missing = [a for a in need_attrs if a not in ds.attrs]
-    if missing:
-        raise ValueError(f"layer dataset lacks attributes {missing}")
-    if require_static and ds.attrs["outcome"] != "static":
-        raise ValueError(f"layer outcome is {ds.attrs['outcome']!r}, not 'static': a flowing layer "
-                         "has no static contact network to analyse")
+    """Raise ValueError naming what is missing or wrong in a Layer dataset: the checks of
+    :mod:`incline.datasets.layer` except the per-grain balance (which files read by
+    ``incline`` also pass; hand-built test packings need not)."""
+    check(ds, "Layer", source="layer dataset", require_static=require_static, balance=False)

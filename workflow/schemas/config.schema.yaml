@@ -51,7 +51,7 @@ $defs:
         type: array
         minItems: 1
         uniqueItems: true
-        items: {type: integer, minimum: 0}
+        items: {type: integer, minimum: 0, exclusiveMaximum: 9223372036854775808}
         default: [0]
       n_grains:
         description: number of mobile grains N of a layer
@@ -68,6 +68,7 @@ $defs:
         description: Coulomb friction coefficient of the contacts
         type: number
         minimum: 0
+        maximum: 10
         default: 0.5
       kn:
         description: normal contact stiffness, <m> g / <d>
@@ -121,9 +122,9 @@ $defs:
         exclusiveMinimum: 0
         default: 6.0
       F0:
-        description: overload force F0, <m> g
+        description: overload force F0, <m> g, nonzero (a negative F0 reverses the load)
         type: number
-        exclusiveMinimum: 0
+        not: {const: 0}
         default: 1.0
       fit_options:
         description: further options of `incline fit`, name -> value
@@ -154,7 +155,7 @@ $defs:
             type: array
             minItems: 1
             uniqueItems: true
-            items: {type: integer, minimum: 0}
+            items: {type: integer, minimum: 0, exclusiveMaximum: 9223372036854775808}
             default: [0, 1]
           n_grains: {type: integer, minimum: 20, default: 100}
           aspect: {type: number, exclusiveMinimum: 0, maximum: 10, default: 0.25}

@@ -2,12 +2,17 @@
 dataset (one prep, one alpha), see :func:`incline.elastic.fit.fit_profiles`."""
 from __future__ import annotations
 
+from ..parameters import add_option
+from .fit import MAP_SIZE
+
 
 def run_fit(args) -> int:
-    from ..io import read_netcdf, write_netcdf
+    from ..datasets import read
+    from ..io import check_output, write_netcdf
     from .fit import fit_profiles
 
-    profiles = read_netcdf(args.profiles)
+    check_output(args.out)
+    profiles = read(args.profiles, "Profiles")
     fit = fit_profiles(profiles, map_size=args.map_size)
     wildcards = {k: profiles.attrs[k] for k in ("prep", "alpha") if k in profiles.attrs}
     write_netcdf(fit, args.out, **wildcards)
@@ -25,7 +30,6 @@ def register(sub):
     p.add_argument("profiles", help="Profiles dataset (netCDF): sigma, sigma_std over "
                                     "theta, component, t; attributes depth, n_loads")
     p.add_argument("--out", required=True, help="fit dataset to write (netCDF)")
-    p.add_argument("--map-size", type=int, default=41,
-                   help="points per axis of the Delta(R, T) map (default 41)")
+    add_option(p, "map_size", default=MAP_SIZE)
     p.set_defaults(func=run_fit)
     return p

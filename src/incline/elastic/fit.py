@@ -39,6 +39,7 @@ import numpy as np
 import xarray as xr
 from scipy.optimize import least_squares
 
+from ..datasets import stamp
 from ..io import attrs
 from .model import COMPONENTS, MAX_PANELS, MIN_PANELS, _GL_W, _GL_X, make_slab, transfer
 from .moduli import moduli
@@ -410,7 +411,7 @@ def fit_profiles(profiles: xr.Dataset, *, map_size: int = MAP_SIZE) -> xr.Datase
     for k in ("h", "n_layers", "prep", "alpha"):
         if k in profiles.attrs:
             out.attrs[k] = profiles.attrs[k]
-    return out
+    return stamp(out, "Fit")
 
 
 def synthetic_profiles(*, tau, R, T, nu21, theta=(0.0, -60.0, 60.0), t=None, depth=1.0,
@@ -438,6 +439,6 @@ def synthetic_profiles(*, tau, R, T, nu21, theta=(0.0, -60.0, 60.0), t=None, dep
                 "component": ("component", list(COMPONENTS), {"long_name": "stress component"}),
                 "t": ("t", t, attrs("1", "tangential position t/h from the load point"))},
         attrs={"h": 1.0, "depth": float(depth), "w_F": float(w_F), "n_loads": int(n_loads),
-               "n_layers": 10,
+               "n_layers": 10, "kind": "Profiles",
                "synthetic": f"tau={tau} R={R} T={T} nu21={nu21} seed={seed}",
                **({"L": float(period)} if period is not None else {})})

@@ -20,6 +20,7 @@ import warnings
 import numpy as np
 import xarray as xr
 
+from ..datasets import stamp
 from ..io import attrs
 from . import angles
 from .analysis import PARAMETERS
@@ -93,7 +94,7 @@ def aggregate(datasets) -> xr.Dataset:
                      seeds=[int(d.attrs["seed"]) for d in static if "seed" in d.attrs],
                      seeds_flowing=[int(d.attrs["seed"]) for d in flowing if "seed" in d.attrs])
     if not shaped:
-        return out
+        return stamp(out, "MicroAggregate")
     template = shaped[0]
     for key in PARAMETERS:
         out.attrs[f"micro_{key}"] = template.attrs[f"micro_{key}"]
@@ -137,5 +138,5 @@ def aggregate(datasets) -> xr.Dataset:
         out[f"{name}_std"] = (da.dims, s, attrs("degree", f"standard deviation over layers of "
                                                 f"the nearest {name[4:]} (modulo 180)"))
         out[f"{name}_count"] = (da.dims, c, attrs("1", f"number of layers with a {name[4:]}"))
-    return out
+    return stamp(out, "MicroAggregate")
 

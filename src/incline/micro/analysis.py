@@ -36,7 +36,9 @@ import numpy as np
 import xarray as xr
 
 from ..contact_law import beyond_cone, on_cone
+from ..datasets import stamp
 from ..io import attrs
+from ..parameters import check as check_parameter
 from ..layer import validate_layer
 from . import angles, defaults
 from .network import (Network, contact_points, coordination, mobilisation, network_from_layer,
@@ -62,8 +64,7 @@ def _check_parameters(p: dict) -> dict:
     out.update({k: v for k, v in p.items() if v is not None})
     if out["band_bottom"] < 0 or out["band_top"] < 0:
         raise ValueError("bulk bands must be >= 0 (in <d>)")
-    if not 0 <= out["epsilon"] < 1:
-        raise ValueError(f"epsilon must lie in [0, 1), got {out['epsilon']}")
+    check_parameter("epsilon", out["epsilon"])
     for k in ("profile_bins", "mobilisation_bins", "psi_bins"):
         if int(out[k]) != out[k] or out[k] < 1:
             raise ValueError(f"{k} must be a positive integer, got {out[k]}")
@@ -308,4 +309,4 @@ def _to_dataset(res: dict, p: dict, layer_attrs: dict, outcome: str) -> xr.Datas
     ds.attrs["outcome"] = outcome
     for key in PARAMETERS:
         ds.attrs[f"micro_{key}"] = p[key]
-    return ds
+    return stamp(ds, "Micro")

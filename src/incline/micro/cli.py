@@ -2,7 +2,9 @@
 (prep, alpha))."""
 from __future__ import annotations
 
-from ..io import read_netcdf, write_netcdf
+from ..datasets import kind_of, read
+from ..io import check_output, write_netcdf
+from ..parameters import add_option
 from . import defaults
 
 _WILDCARDS = ("prep", "alpha", "seed")
@@ -14,23 +16,17 @@ def register(sub):
                                    "contacts, redundancy and contact angles of one Layer file.")
     p.add_argument("layer", help="Layer netCDF file (incline prepare)")
     p.add_argument("--out", required=True, help="Micro netCDF file to write")
-    p.add_argument("--bands", nargs=2, type=float, metavar=("BOTTOM", "TOP"),
-                   default=(defaults.BAND_BOTTOM, defaults.BAND_TOP),
-                   help="bulk bands in <d> above the substrate and below the free surface "
-                        "(default %(default)s)")
-    p.add_argument("--epsilon", type=float, default=defaults.EPSILON,
-                   help="quasi-sliding threshold: mobilisation >= 1 - epsilon (default %(default)s)")
-    p.add_argument("--profile-bins", type=int, default=defaults.PROFILE_BINS,
-                   help="depth bins on n/h in [0, 1] (default %(default)s)")
-    p.add_argument("--mobilisation-bins", type=int, default=defaults.MOBILISATION_BINS,
-                   help="bins of the mobilisation PDF on [0, 1] (default %(default)s)")
-    p.add_argument("--psi-bins", type=int, default=defaults.PSI_BINS,
-                   help="bins of P(psi) on [0, 180) (default %(default)s)")
-    p.add_argument("--order", type=int, default=defaults.FOURIER_ORDER,
-                   help="highest (even) multiple of psi in the Fourier fit (default %(default)s)")
-    p.add_argument("--own-weight-tol", type=float, default=defaults.OWN_WEIGHT_TOL,
-                   help="a grain carries only its own weight when the load pushed onto it along "
-                        "gravity is at most this fraction of its weight (default %(default)s)")
+    add_option(p, "bands", nargs=2, metavar=("BOTTOM", "TOP"),
+               default=(defaults.BAND_BOTTOM, defaults.BAND_TOP),
+               help="bulk bands in <d> above the substrate and below the free surface")
+    add_option(p, "epsilon", default=defaults.EPSILON)
+    add_option(p, "profile_bins", default=defaults.PROFILE_BINS)
+    add_option(p, "mobilisation_bins", default=defaults.MOBILISATION_BINS)
+    add_option(p, "psi_bins", default=defaults.PSI_BINS)
+    add_option(p, "order", default=defaults.FOURIER_ORDER)
+    add_option(p, "own_weight_tol", default=defaults.OWN_WEIGHT_TOL,
+               help="a grain carries only its own weight when the load pushed onto it along "
+                    "gravity is at most this fraction of its weight")
     p.add_argument("--allow-flowing", action="store_true",
                    help="for a flowing layer, write an all-NaN placeholder (counted by "
                         "micro-aggregate) instead of refusing it")
@@ -46,7 +42,8 @@ def register(sub):
 
 def run_micro(args) -> int:
     from .analysis import analyse_layer, flowing_placeholder
-    layer = read_netcdf(args.layer)
+    check_output(args.out)
+    layer = read(args.layer, "Layer")
     params = dict(band_bottom=args.bands[0], band_top=args.bands[1], epsilon=args.epsilon,
                   profile_bins=args.profile_bins, mobilisation_bins=args.mobilisation_bins,
                   psi_bins=args.psi_bins, order=args.order, own_weight_tol=args.own_weight_tol)
@@ -60,6 +57,15 @@ def run_micro(args) -> int:
 
 def run_aggregate(args) -> int:
     from .aggregate import aggregate
-    ds = aggregate([read_netcdf(path) for path in args.micro])
+    check_output(args.out)
+    ds = aggregate([read_micro_or_layer(path) for path in args.micro])
     write_netcdf(ds, args.out, prep=ds.attrs["prep"], alpha=ds.attrs["alpha"])
     return 0
+
+
+def read_micro_or_layer(path):
+    """A Micro file, or the Layer file of a flowing layer (counted by the aggregation)."""
+    from ..datasets import _open
+    with _open(path) as ds:
+        kind = kind_of(ds)
+    return read(path, "Layer" if kind == "Layer" else "Micro")

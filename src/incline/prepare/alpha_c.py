@@ -11,6 +11,7 @@ from __future__ import annotations
 import numpy as np
 import xarray as xr
 
+from ..datasets import stamp
 from ..io import attrs, read_netcdf
 
 
@@ -38,7 +39,7 @@ def static_fraction(outcomes):
         ac[i], width[i] = critical_angle(np.array(alphas), frac[i])
     ds["alpha_c"] = ("prep", ac, attrs("degree", "unjamming angle: static fraction falls below 1/2"))
     ds["transition_width"] = ("prep", width, attrs("degree", "width of the partial-convergence range"))
-    return ds
+    return stamp(ds, "AlphaC")
 
 
 def critical_angle(alphas, frac):

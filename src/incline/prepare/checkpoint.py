@@ -5,12 +5,14 @@ dynamics; AV: after the steady flow, before the tilt) and, for GG, every
 ``gg_checkpoint_every`` drops. A rerun with the same config finds it and goes on from
 there; the result is bit-identical to an uninterrupted run because stages restart from
 an exactly restored state (``incline.dem.state``) and every later step is deterministic.
-A checkpoint made with another config (``config_sha256``) is ignored. It is deleted once
-the layer file is written.
+A checkpoint made with another config (``config_sha256``) is ignored; one that cannot be
+read (truncated, corrupt) is deleted with one line in the log and the run starts afresh.
+It is deleted once the layer file is written.
 """
 from __future__ import annotations
 
 import json
+import logging
 from pathlib import Path
 
 import numpy as np
@@ -18,6 +20,8 @@ import xarray as xr
 
 from ..dem.state import simulation_from_state, state_dataset
 from ..io import config_sha256, read_netcdf, write_netcdf
+
+log = logging.getLogger("incline.prepare")
 
 
 class StopAfterStage(RuntimeError):
@@ -33,7 +37,14 @@ class Checkpoint:
     def _read(self, stage):
         if not self.path.exists():
             return None
-        ds = read_netcdf(self.path)
+        try:
+            ds = read_netcdf(self.path)
+        except Exception as exc:   # truncated or corrupt (a job killed mid-write elsewhere)
+            msg = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
+            log.warning("checkpoint %s is unreadable (%s): discarded, starting afresh",
+                        self.path, msg)
+            self.path.unlink()
+            return None
         if ds.attrs.get("ckpt_config_sha256") != self.sha or ds.attrs.get("ckpt_stage") != stage:
             return None
         return ds

@@ -4,16 +4,19 @@ from __future__ import annotations
 import dataclasses
 import logging
 
-from .settings import PREPS, PrepareConfig
+from ..io import check_output
+
+from ..parameters import add_option
+from .settings import PrepareConfig
 
 
 def _add_options(p):
+    """One option per PrepareConfig field, type, range and help from the parameter table
+    (the dataclass default is the option's default)."""
     for f in dataclasses.fields(PrepareConfig):
         if f.name in ("prep", "alpha", "n_grains", "seed"):
             continue
-        typ = type(f.default) if f.default is not None else float
-        p.add_argument("--" + f.name.replace("_", "-"), dest=f.name, type=typ, default=f.default,
-                       help=f"(default {f.default})")
+        add_option(p, f.name, default=f.default)
 
 
 def _prepare(args):
@@ -22,13 +25,18 @@ def _prepare(args):
     kw = {f.name: getattr(args, f.name) for f in dataclasses.fields(PrepareConfig)}
     cfg = PrepareConfig(**kw)
     cfg.validate()
+    check_output(args.out)
     prepare_to_file(cfg, args.out)
     return 0
 
 
 def _alpha_c(args):
+    from ..datasets import read_attrs
     from ..io import write_netcdf
     from .alpha_c import scan_from_files
+    check_output(args.out)
+    for path in args.layers:
+        read_attrs(path, "Layer")
     ds = scan_from_files(args.layers)
     write_netcdf(ds, args.out)
     for prep in ds.prep.values:
@@ -39,14 +47,12 @@ def _alpha_c(args):
 
 def register(sub):
     p = sub.add_parser("prepare", help="prepare one layer (GG, RL or AV) at angle alpha")
-    p.add_argument("--prep", required=True, choices=PREPS)
-    p.add_argument("--alpha", required=True, type=float, help="substrate tilt, degrees [0, 45)")
-    p.add_argument("--n-grains", dest="n_grains", required=True, type=int)
-    p.add_argument("--seed", required=True, type=int)
-    p.add_argument("--out", required=True)
+    for name in ("prep", "alpha", "n_grains", "seed"):
+        add_option(p, name, required=True)
+    p.add_argument("--out", required=True, help="Layer file to write (netCDF)")
     _add_options(p)
     p.set_defaults(func=_prepare)
     q = sub.add_parser("alpha-c", help="static fraction vs alpha and alpha_c from layer files")
-    q.add_argument("layers", nargs="+")
-    q.add_argument("--out", required=True)
+    q.add_argument("layers", nargs="+", help="Layer files of the scan")
+    q.add_argument("--out", required=True, help="AlphaC file to write (netCDF)")
     q.set_defaults(func=_alpha_c)

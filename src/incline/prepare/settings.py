@@ -11,12 +11,12 @@ from __future__ import annotations
 import dataclasses
 import math
 
-import numpy as np
-
 from .. import config as C
 from ..dem import grains as G
 from ..dem.engine import GAMMA_RELAX, StaticCriterion
 from ..dem.params import ContactModel
+from ..errors import InputError
+from ..parameters import PARAMETERS
 
 PREPS = ("GG", "RL", "AV")
 MIN_THICKNESS = 4.0   # <d>: thinner layers are refused
@@ -66,32 +66,13 @@ class PrepareConfig:
     gg_checkpoint_every: int = 200
 
     def validate(self):
-        """One clear error naming the field and its allowed range, before any simulation."""
+        """One clear error naming the field and its allowed range, before any simulation:
+        each field's range from :data:`incline.parameters.PARAMETERS`, then the checks that
+        join fields."""
         def bad(field, val, rng):
-            raise ValueError(f"prepare: {field} = {val!r} is outside the allowed range {rng}")
-        if self.prep not in PREPS:
-            bad("prep", self.prep, f"one of {PREPS}")
-        if not (0.0 <= self.alpha < 45.0):
-            bad("alpha", self.alpha, "[0, 45) degrees")
-        if not (isinstance(self.n_grains, (int, np.integer)) and self.n_grains >= 1):
-            bad("n_grains", self.n_grains, "integers >= 1")
-        if not (0.01 <= self.aspect <= 10):
-            bad("aspect", self.aspect, "[0.01, 10] (h/L)")
-        if not (0.3 <= self.phi_guess <= 0.9):
-            bad("phi_guess", self.phi_guess, "[0.3, 0.9]")
-        if not (self.av_flow_alpha > 0 and self.av_flow_alpha < 60):
-            bad("av_flow_alpha", self.av_flow_alpha, "(0, 60) degrees")
-        if self.gg_scheme not in ("local", "full"):
-            bad("gg_scheme", self.gg_scheme, "'local' or 'full'")
-        if not (self.gg_global_rows >= 0 and math.isfinite(self.gg_global_rows)):
-            bad("gg_global_rows", self.gg_global_rows, ">= 0 (0: no whole-layer relaxation)")
-        for f in ("max_time", "gamma_relax", "ke_switch", "rl_pitch", "av_flow_lengths",
-                  "gg_gap", "gg_active_radius", "gg_shell", "gg_force_tol", "gg_hold_time",
-                  "gg_gamma", "av_steady_window", "av_steady_tol", "av_quench_time",
-                  "release_time"):
-            v = getattr(self, f)
-            if not (v > 0 and math.isfinite(v)):
-                bad(f, v, "> 0")
+            raise InputError(f"prepare: {field} = {val!r} is outside the allowed range {rng}")
+        for f in dataclasses.fields(self):
+            PARAMETERS[f.name].check(getattr(self, f.name), f"prepare: {f.name}")
         # the least a layer needs: (AV: damped quench + release before the switch) + check
         need = self.release_time * (2 if self.prep == "AV" else 1) + (
             self.av_quench_time if self.prep == "AV" else 0.0)
@@ -101,12 +82,18 @@ class PrepareConfig:
                 " must fit in it)")
         if self.rl_pitch <= self.d_max:
             bad("rl_pitch", self.rl_pitch, f"> d_max = {self.d_max} (grains must not touch)")
+        if self.av_max_flow_time < self.av_min_flow_time:
+            bad("av_max_flow_time", self.av_max_flow_time,
+                f">= av_min_flow_time = {self.av_min_flow_time}")
+        if self.gg_max_drop_time <= self.gg_hold_time:
+            bad("gg_max_drop_time", self.gg_max_drop_time,
+                f"> gg_hold_time = {self.gg_hold_time} (a drop must be able to settle)")
         G.check_distribution(self.size_dist, self.d_min, self.d_max)
         self.model()  # validates the contact inputs
         StaticCriterion(self.force_tol, self.ke_tol, self.hold_time)
         h_est = self.aspect * self.period()
         if h_est < MIN_THICKNESS:
-            raise ValueError(
+            raise InputError(
                 f"prepare: n_grains = {self.n_grains} with aspect = {self.aspect:.3g} gives a layer "
                 f"about {h_est:.2f} <d> thick; it must be at least {MIN_THICKNESS} <d> "
                 f"(n_grains >= {math.ceil(self.min_grains())} at this aspect)")

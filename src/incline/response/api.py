@@ -6,6 +6,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..config import COARSE_GRAINING_W, F0 as DEFAULT_F0, QUASI_SLIDING_EPS
+from ..datasets import stamp
 from ..io import attrs as _attrs
 from ..layer import surface_and_base, validate_layer
 from .coarse import Contacts, stress_grid
@@ -117,7 +118,7 @@ def respond(layer_ds, thetas=(0.0, -60.0, 60.0), n_loads=DEFAULT_N_LOADS, *, met
                                       "load_depth": np.zeros(0)},
                                info={}, attrs_=base_attrs)
         out.attrs["n_loads"] = 0
-        return out
+        return stamp(out, "Response")
     if load_grains is None:
         loads = choose_load_grains(ds, n_loads, seed, depth_min=load_depth_min,
                                    depth_max=load_depth_max, surface_tol=surface_tol)
@@ -157,7 +158,7 @@ def respond(layer_ds, thetas=(0.0, -60.0, 60.0), n_loads=DEFAULT_N_LOADS, *, met
                       _attrs("force", "change of the contact force vector along the static n"))
         out["dft"] = (("load", "theta", "contact"), fc.forces["dft"],
                       _attrs("force", "change of the contact force vector along the static t"))
-    return out
+    return stamp(out, "Response")
 
 
 def response_forces(layer_ds, load_grain, theta, *, F0=DEFAULT_F0, eps=QUASI_SLIDING_EPS,

@@ -30,6 +30,7 @@ from __future__ import annotations
 import numpy as np
 import xarray as xr
 
+from ..datasets import stamp
 from ..io import attrs
 from .coarse import COMPONENTS, Contacts, dyads, weights
 
@@ -218,4 +219,4 @@ def reduce_profiles(dsets) -> xr.Dataset:
     for k in ("t_kernel_std_over_h", "w_F", "L"):
         if all(k in d.attrs for d in use):
             out.attrs[k] = float(np.mean([d.attrs[k] for d in use]))
-    return out
+    return stamp(out, "Profiles")

@@ -8,12 +8,18 @@ from __future__ import annotations
 import argparse
 import logging
 
+from ..parameters import add_option
+
 log = logging.getLogger("incline.workflow")
 
 
 def _outcomes(args) -> int:
     from ..collect import layer_outcomes
-    from ..io import write_netcdf
+    from ..datasets import read_attrs
+    from ..io import check_output, write_netcdf
+    check_output(args.out)
+    for path in args.layers:
+        read_attrs(path, "Layer")
     ds = layer_outcomes(args.layers)
     write_netcdf(ds, args.out)
     print(f"{ds.attrs['n_static']} static and {ds.attrs['n_flowing']} flowing layers")
@@ -23,18 +29,19 @@ def _outcomes(args) -> int:
 def _respond_batch(args) -> int:
     """Load points ``batch * batch_size`` to ``(batch + 1) * batch_size - 1`` of the layer's
     ``--loads`` load points (the same choice as ``incline respond --loads``)."""
-    from ..io import read_netcdf, write_netcdf
+    from ..datasets import read
+    from ..io import check_output, write_netcdf
     from ..response.api import respond
+    from ..response.cli import respond_kwargs, vars_config
     from ..response.loads import choose_load_grains
-    from ..response.cli import vars_config
-    if args.batch < 0 or args.batch_size < 1:
-        raise ValueError("--batch must be >= 0 and --batch-size >= 1")
-    layer = read_netcdf(args.layer)
-    kw = dict(method=args.method, seed=args.seed, w=args.w, F0=args.F0, strip_b=args.strip,
-              store_forces=args.store_forces)
+    kw = respond_kwargs(args)
+    check_output(args.out)
+    layer = read(args.layer, "Layer")
+    depth = dict(depth_min=kw["load_depth_min"], depth_max=kw["load_depth_max"],
+                 surface_tol=kw["surface_tol"])
     if layer.attrs.get("outcome") == "static":
         seed = int(layer.attrs.get("seed", 0) if args.seed is None else args.seed)
-        grains = choose_load_grains(layer, args.loads, seed)
+        grains = choose_load_grains(layer, args.loads, seed, **depth)
         part = grains[args.batch * args.batch_size:(args.batch + 1) * args.batch_size]
         if part.size:
             out = respond(layer, args.theta, args.loads, load_grains=part, **kw)
@@ -56,7 +63,17 @@ def _respond_batch(args) -> int:
 
 def _collect(args) -> int:
     from ..collect import collect
-    from ..io import write_netcdf
+    from ..datasets import read_attrs
+    from ..io import check_output, write_netcdf
+    check_output(args.out)
+    inputs = [(args.outcomes, "Outcomes")] + [(p, "Profiles") for p in args.profiles] + \
+        [(p, "Fit") for p in args.fits] + [(p, "MicroAggregate") for p in args.micro] + \
+        [(p, "AlphaC") for p in args.alpha_c]
+    for pair in (args.snapshot, args.sliding):
+        if pair:
+            inputs += [(pair[0], "Layer"), (pair[1], "Micro")]
+    for path, kind in inputs:
+        read_attrs(path, kind)
     ds = collect(args.outcomes, profiles=args.profiles, fits=args.fits, micro=args.micro,
                  alpha_c=args.alpha_c, snapshot=args.snapshot, sliding=args.sliding,
                  preps=args.preps, scale=args.scale)
@@ -68,20 +85,33 @@ def _collect(args) -> int:
 
 
 def _figures(args) -> int:
+    from ..datasets import read
     from ..figures import make_figures
-    from ..io import read_netcdf
-    paths = make_figures(read_netcdf(args.summary), args.outdir, dpi=args.dpi, only=args.only)
+    check_outdir(args.outdir)
+    paths = make_figures(read(args.summary, "Summary"), args.outdir, dpi=args.dpi, only=args.only)
     for p in paths:
         print(p)
     return 0
 
 
 def _table(args) -> int:
+    from ..datasets import read
     from ..figures.table import write_table1
-    from ..io import read_netcdf
-    for p in write_table1(read_netcdf(args.summary), args.outdir):
+    check_outdir(args.outdir)
+    for p in write_table1(read(args.summary, "Summary"), args.outdir):
         print(p)
     return 0
+
+
+def check_outdir(path) -> None:
+    """Refuse (InputError) an output folder that is a file or cannot be created."""
+    from pathlib import Path
+
+    from ..errors import InputError
+    from ..io import check_output
+    if Path(path).exists() and not Path(path).is_dir():
+        raise InputError(f"--outdir {path}: is a file, not a folder")
+    check_output(Path(path) / "_", option="--outdir")
 
 
 def _resources(args):
@@ -120,9 +150,9 @@ def register(sub):
                        conflict_handler="resolve",
                        help="incline respond on one batch of a layer's load points")
     r.add_argument("-h", "--help", action="help", help="show this help message and exit")
-    r.add_argument("--batch", type=int, default=0, help="batch index (default 0)")
-    r.add_argument("--batch-size", type=int, required=True,
-                   help="load points per batch (the last batch may be shorter)")
+    add_option(r, "batch")
+    add_option(r, "batch_size", required=True,
+               help="load points per batch (the last batch may be shorter)")
     r.set_defaults(func=_respond_batch)
 
     c = sub.add_parser("collect", help="all datasets of the study into summary.nc")
@@ -143,7 +173,7 @@ def register(sub):
     f = sub.add_parser("figures", help="the paper's figures 1-6 from summary.nc (PNG and PDF)")
     f.add_argument("summary", help="summary.nc (incline collect)")
     f.add_argument("--outdir", required=True, help="folder of the figures")
-    f.add_argument("--dpi", type=int, default=150, help="PNG resolution (default 150)")
+    add_option(f, "dpi")
     f.add_argument("--only", nargs="*", default=None, help="figure names (default: all)")
     f.set_defaults(func=_figures)
 
