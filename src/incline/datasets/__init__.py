@@ -24,8 +24,8 @@ from ..errors import InputError
 KIND_ATTR = "kind"
 # kind -> module of incline.datasets holding its contract; most specific first (recognise)
 KINDS = {
-    "Summary": "summary",
     "Outcomes": "outcomes",
+    "Summary": "summary",
     "MicroAggregate": "micro_aggregate",
     "Micro": "micro",
     "Fit": "fit",

@@ -3,6 +3,6 @@ read, built by :func:`incline.collect.collect`."""
 from __future__ import annotations
 
 KIND = "Summary"
-VARIABLES = ("layer_outcome", "in_design")
-ATTRS = ("n_layers_static", "n_layers_flowing")
+VARIABLES = ("layer_outcome",)   # the outcome of every layer of the design (prep, alpha, seed)
+ATTRS = ()
 

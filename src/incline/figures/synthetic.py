@@ -164,4 +164,5 @@ def synthetic_summary(seed=0, preps=("GG", "RL", "AV"), alphas=(0.0, 5.0, 10.0, 
                      "snap_prep": "GG", "snap_alpha": 0.0, "snap_seed": 0, "snap_L": 24.0,
                      "snap_h": top, "slide_prep": "AV", "slide_alpha": 20.0, "slide_seed": 0,
                      "slide_L": 24.0, "slide_epsilon": 0.01})
+    ds.attrs["kind"] = "Summary"
     return ds

@@ -117,7 +117,9 @@ def check_outdir(path) -> None:
 def _resources(args):
     import shlex
 
+    from ..io import check_output
     from .resources import build, write
+    check_output(args.out)
     command = "incline resources " + " ".join(shlex.quote(str(d)) for d in args.bench_dirs) \
         + f" --out {shlex.quote(args.out)}"
     content = build(args.bench_dirs, command, args.note)
