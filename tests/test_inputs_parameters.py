@@ -169,4 +169,5 @@ def test_range_text_says_the_interval():
     assert p.range_text() == "a finite number in (0, 1]"
     assert not p.ok(0.0) and p.ok(1.0) and not p.ok(math.nan) and not p.ok(True)
     q = Param("n", int, 1, "n", lo=1)
-    assert q.range_text() == "an integer >= 1" and not q.ok(1.5) and q.ok(3)
+    assert q.range_text() == "an integer >= 1, below 2**63" and not q.ok(1.5) and q.ok(3)
+    assert not q.ok(2 ** 63) and q.ok(2 ** 63 - 1)

@@ -5,7 +5,8 @@ tests/test_inputs_parameters.py checks that the workflow schema
 (workflow/schemas/config.schema.yaml) and the dataclass defaults agree with it.
 
 Ranges are written so that NaN fails them: a value passes only if ``lo <= v`` (or
-``lo < v``) and ``v <= hi`` (or ``v < hi``) are *true*, and every float must be finite.
+``lo < v``) and ``v <= hi`` (or ``v < hi``) are *true*; every float must be finite and every
+integer must fit an int64 (the attributes that record them).
 Units: reduced (<d> = <m> = g = 1, docs/conventions.md), angles in degrees.
 """
 from __future__ import annotations
@@ -15,10 +16,12 @@ import dataclasses
 import math
 from typing import Any
 
+import numpy as np
+
 from . import config as C
 from .errors import InputError
 
-SEED_MAX = 2 ** 63   # seeds are stored as int64 attributes
+SEED_MAX = 2 ** 63   # integers (seeds, counts) are stored as int64 attributes
 
 
 @dataclasses.dataclass(frozen=True)
@@ -57,6 +60,8 @@ class Param:
         else:
             txt = ""
         extra = (", nonzero" if self.nonzero else "") + (", even" if self.even else "")
+        if self.type is int and self.hi is None:
+            extra += ", below 2**63"
         return f"{kind}{' in ' + txt if txt.startswith(('(', '[')) else (' ' + txt if txt else '')}{extra}"
 
     def ok(self, v) -> bool:
@@ -64,21 +69,13 @@ class Param:
         if self.choices is not None:
             return v in self.choices
         if self.type is int:
-            if isinstance(v, bool) or not isinstance(v, int):
-                try:
-                    import numpy as np
-                    if not isinstance(v, np.integer):
-                        return False
-                except ImportError:   # pragma: no cover
-                    return False
+            if isinstance(v, bool) or not isinstance(v, (int, np.integer)):
+                return False
+            if not -SEED_MAX <= v < SEED_MAX:    # every integer is stored as an int64
+                return False
         elif self.type is float:
-            if isinstance(v, bool) or not isinstance(v, (int, float)):
-                try:
-                    import numpy as np
-                    if not isinstance(v, (np.integer, np.floating)):
-                        return False
-                except ImportError:   # pragma: no cover
-                    return False
+            if isinstance(v, bool) or not isinstance(v, (int, float, np.integer, np.floating)):
+                return False
             if not math.isfinite(v):
                 return False
         elif not isinstance(v, self.type):

@@ -5,7 +5,6 @@ import dataclasses
 import logging
 
 from ..io import check_output
-
 from ..parameters import add_option
 from .settings import PrepareConfig
 
@@ -31,12 +30,12 @@ def _prepare(args):
 
 
 def _alpha_c(args):
-    from ..datasets import read_attrs
+    from ..datasets import read
     from ..io import write_netcdf
     from .alpha_c import scan_from_files
     check_output(args.out)
     for path in args.layers:
-        read_attrs(path, "Layer")
+        read(path, "Layer")
     ds = scan_from_files(args.layers)
     write_netcdf(ds, args.out)
     for prep in ds.prep.values:

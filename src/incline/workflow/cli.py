@@ -63,7 +63,7 @@ def _respond_batch(args) -> int:
 
 def _collect(args) -> int:
     from ..collect import collect
-    from ..datasets import read_attrs
+    from ..datasets import read
     from ..io import check_output, write_netcdf
     check_output(args.out)
     inputs = [(args.outcomes, "Outcomes")] + [(p, "Profiles") for p in args.profiles] + \
@@ -73,7 +73,7 @@ def _collect(args) -> int:
         if pair:
             inputs += [(pair[0], "Layer"), (pair[1], "Micro")]
     for path, kind in inputs:
-        read_attrs(path, kind)
+        read(path, kind)
     ds = collect(args.outcomes, profiles=args.profiles, fits=args.fits, micro=args.micro,
                  alpha_c=args.alpha_c, snapshot=args.snapshot, sliding=args.sliding,
                  preps=args.preps, scale=args.scale)
