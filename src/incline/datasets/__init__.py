@@ -107,6 +107,12 @@ def _open(path) -> xr.Dataset:
         raise DatasetError(f"{path}: unreadable netCDF file ({msg})") from None
 
 
+def file_kind(path) -> str | None:
+    """The kind of the file ``path`` (:func:`kind_of`; its data not read)."""
+    with _open(path) as ds:
+        return kind_of(ds)
+
+
 def read(path, kind: str, **options) -> xr.Dataset:
     """The dataset of ``kind`` in ``path``, loaded into memory and checked (:func:`check`)."""
     ds = _open(path)

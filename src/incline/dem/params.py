@@ -81,16 +81,9 @@ class ContactModel:
     dt_over_tc: float = C.DEFAULT_DT_OVER_TC
 
     def __post_init__(self):
-        checks = [
-            ("kn", self.kn, self.kn > 0, "> 0"),
-            ("kt_over_kn", self.kt_over_kn, 0 <= self.kt_over_kn <= 10, "in [0, 10]"),
-            ("mu", self.mu, 0 <= self.mu <= 10, "in [0, 10]"),
-            ("restitution", self.restitution, 0 < self.restitution <= 1, "in (0, 1]"),
-            ("dt_over_tc", self.dt_over_tc, 0 < self.dt_over_tc <= 0.2, "in (0, 0.2]"),
-        ]
-        for name, val, ok, rng in checks:
-            if not (ok and math.isfinite(val)):
-                raise ValueError(f"contact model: {name} = {val} must be {rng}")
+        from ..parameters import PARAMETERS   # the ranges of every parameter, in one table
+        for name in ("kn", "kt_over_kn", "mu", "restitution", "dt_over_tc"):
+            PARAMETERS[name].check(getattr(self, name), f"contact model: {name}")
 
     @property
     def kt(self) -> float:

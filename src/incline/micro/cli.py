@@ -2,7 +2,7 @@
 (prep, alpha))."""
 from __future__ import annotations
 
-from ..datasets import kind_of, read
+from ..datasets import file_kind, read
 from ..io import check_output, write_netcdf
 from ..parameters import add_option
 from . import defaults
@@ -65,7 +65,4 @@ def run_aggregate(args) -> int:
 
 def read_micro_or_layer(path):
     """A Micro file, or the Layer file of a flowing layer (counted by the aggregation)."""
-    from ..datasets import _open
-    with _open(path) as ds:
-        kind = kind_of(ds)
-    return read(path, "Layer" if kind == "Layer" else "Micro")
+    return read(path, "Layer" if file_kind(path) == "Layer" else "Micro")
