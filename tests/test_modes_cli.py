@@ -95,10 +95,11 @@ def _spy(monkeypatch):
 
 @pytest.mark.parametrize("change, message", [
     (lambda ds: ds.assign_attrs(outcome="flowing"), "not 'static'"),
-    (lambda ds: ds.isel(contact=slice(0, 0)), "no contact"),
-    (lambda ds: ds.assign(fn=ds["fn"].where(ds["contact"] != 3)), "'fn'"),
-    (lambda ds: ds.assign(x=ds["x"].where(ds["grain"] != 7)), "'x'"),
-    (lambda ds: ds.assign(mass=ds["mass"] * 0), "'mass' must be > 0"),
+    # refused by the Layer contract when the file is read (incline.datasets.layer)
+    (lambda ds: ds.isel(contact=slice(0, 0)), "static layer out of balance"),
+    (lambda ds: ds.assign(fn=ds["fn"].where(ds["contact"] != 3)), "fn has 1 non-finite"),
+    (lambda ds: ds.assign(x=ds["x"].where(ds["grain"] != 7)), "x has 1 non-finite"),
+    (lambda ds: ds.assign(mass=ds["mass"] * 0), "radius and mass must be > 0"),
 ])
 def test_bad_input_one_error_before_any_eigensolve(files, tmp_path, monkeypatch, capsys,
                                                    change, message):

@@ -22,6 +22,7 @@ import math
 import numpy as np
 import xarray as xr
 
+from .datasets import stamp
 from .io import attrs, read_netcdf
 
 PREPS = ("GG", "RL", "AV")
@@ -67,7 +68,7 @@ def layer_outcomes(paths) -> xr.Dataset:
     ds.attrs["title"] = "outcomes of the layers of the study"
     ds.attrs["n_static"] = int(sum(a["outcome"] == "static" for a in rows))
     ds.attrs["n_flowing"] = int(sum(a["outcome"] != "static" for a in rows))
-    return ds
+    return stamp(ds, "Outcomes")
 
 
 def _key(a) -> float:
@@ -136,7 +137,7 @@ def _read_alpha_c(path) -> dict:
 
 
 # ---------------------------------------------------------------- direct elastic tensor
-DIRECT_KIND = "elastic_direct_aggregate"     # incline.homogenise.direct.KIND
+DIRECT_KIND = "ElasticDirectAggregate"     # incline.homogenise.direct.KIND
 DIRECT_NUMBERS = {"tau": "tau_direct", "G_over_E1": "G_over_E1_direct",
                   "E2_over_E1": "E2_over_E1_direct", "nu21": "nu21_direct",
                   "R": "R_direct", "T": "T_direct", "En_over_Et": "En_over_Et_direct"}
@@ -392,7 +393,7 @@ def collect(outcomes, profiles=(), fits=(), micro=(), alpha_c=(), snapshot=None,
     ds.attrs.update({"title": "summary of the incline study", "scale": str(scale),
                      "n_layers": int((code >= 0).sum()), "n_layers_static": int((code == 1).sum()),
                      "n_layers_flowing": int((code == 0).sum())})
-    return ds
+    return stamp(ds, "Summary")
 
 
 

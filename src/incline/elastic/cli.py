@@ -2,12 +2,17 @@
 dataset (one prep, one alpha), see :func:`incline.elastic.fit.fit_profiles`."""
 from __future__ import annotations
 
+from ..parameters import add_option
+from .fit import MAP_SIZE
+
 
 def run_fit(args) -> int:
-    from ..io import read_netcdf, write_netcdf
+    from ..datasets import read
+    from ..io import check_output, write_netcdf
     from .fit import fit_profiles
 
-    profiles = read_netcdf(args.profiles)
+    check_output(args.out)
+    profiles = read(args.profiles, "Profiles")
     fit = fit_profiles(profiles, map_size=args.map_size, n_boot=args.n_boot,
                        boot_seed=args.boot_seed, boot_levels=args.boot_levels)
     wildcards = {k: profiles.attrs[k] for k in ("prep", "alpha") if k in profiles.attrs}
@@ -26,13 +31,9 @@ def register(sub):
     p.add_argument("profiles", help="Profiles dataset (netCDF): sigma, sigma_std over "
                                     "theta, component, t; attributes depth, n_loads")
     p.add_argument("--out", required=True, help="fit dataset to write (netCDF)")
-    p.add_argument("--map-size", type=int, default=41,
-                   help="points per axis of the Delta(R, T) map (default 41)")
-    p.add_argument("--n-boot", type=int, default=100,
-                   help="bootstrap resamples (over layers, see --boot-levels) for the "
-                        "standard errors (default 100; 0: none, errors NaN)")
-    p.add_argument("--boot-seed", type=int, default=0,
-                   help="seed of the bootstrap resamples (default 0)")
+    add_option(p, "map_size", default=MAP_SIZE)
+    add_option(p, "n_boot")
+    add_option(p, "boot_seed")
     p.add_argument("--boot-levels", choices=("layers", "layers+loads"), default="layers",
                    help="resample the layers with all their loads (default), or also the "
                         "loads within each drawn layer (conservative: within-layer variance "

@@ -2,14 +2,17 @@
 and ``incline elastic-direct-aggregate X1.nc ... --out Y.nc`` (per prep and alpha)."""
 from __future__ import annotations
 
+from ..parameters import add_option
 from .direct import N_BOOT
 from .tangent import MARGIN, WINDOW
 
 
 def _direct(args):
-    from ..io import read_netcdf, write_netcdf
+    from ..datasets import read
+    from ..io import check_output, write_netcdf
     from .direct import layer_dataset
-    layer = read_netcdf(args.layer)
+    check_output(args.out)
+    layer = read(args.layer, "Layer")
     out = layer_dataset(layer, window=tuple(args.window), margin=args.margin)
     wild = {k: layer.attrs[k] for k in ("prep", "alpha", "seed") if k in layer.attrs}
     write_netcdf(out, args.out, config={"window": list(args.window), "margin": args.margin},
@@ -20,9 +23,12 @@ def _direct(args):
 
 
 def _aggregate(args):
-    from ..io import read_netcdf, write_netcdf
+    from ..datasets import read
+    from ..io import check_output, write_netcdf
     from .direct import aggregate
-    out = aggregate([read_netcdf(p) for p in args.inputs], n_boot=args.n_boot, seed=args.boot_seed)
+    check_output(args.out)
+    out = aggregate([read(p, "ElasticDirect") for p in args.inputs], n_boot=args.n_boot,
+                    seed=args.boot_seed)
     wild = {k: out.attrs[k] for k in ("prep", "alpha") if k in out.attrs}
     write_netcdf(out, args.out, config={"inputs": [str(p) for p in args.inputs],
                                         "n_boot": args.n_boot, "boot_seed": args.boot_seed}, **wild)
@@ -42,8 +48,8 @@ def register(sub):
     a = sub.add_parser("elastic-direct-aggregate", help="direct elastic tensors of one "
                                                         "(prep, alpha): mean and bootstrap over layers")
     a.add_argument("inputs", nargs="+", help="per-layer files of incline elastic-direct")
-    a.add_argument("--n-boot", type=int, default=N_BOOT, help=f"resamples (default {N_BOOT})")
-    a.add_argument("--boot-seed", type=int, default=0, help="seed of the resamples (default 0)")
+    add_option(a, "n_boot", default=N_BOOT)
+    add_option(a, "boot_seed")
     a.add_argument("--out", required=True, help="output netCDF")
     a.set_defaults(func=_aggregate)
     return a

@@ -16,6 +16,8 @@ value, and the per-layer values ``<name>_layer(layer)``.
 """
 from __future__ import annotations
 
+from ..parameters import PARAMETERS
+
 import numpy as np
 import xarray as xr
 
@@ -35,8 +37,8 @@ _META = {
     "E2_over_E1": ("1", "soft over stiff Young modulus E2/E1 (direct tensor)"),
     "En_over_Et": ("1", "Young modulus along n over Young modulus along t (direct tensor)"),
 }
-N_BOOT = 200
-KIND = "elastic_direct_aggregate"   # the attribute by which incline collect recognises it
+N_BOOT = PARAMETERS["n_boot"].default   # bootstrap resamples over layers
+KIND = "ElasticDirectAggregate"   # the kind by which incline collect recognises it
 
 
 def numbers(C) -> dict:
@@ -79,6 +81,7 @@ def layer_dataset(layer: xr.Dataset, *, window=WINDOW, margin=MARGIN) -> xr.Data
                       "window_over_h": list(map(float, window)), "margin": float(margin)})
     for k, v in info.items():
         out.attrs[f"direct_{k}"] = v
+    out.attrs["kind"] = "ElasticDirect"
     return out
 
 

@@ -152,6 +152,7 @@ def _dataset(layer, dm, p, edges, w, pr, rot, dos, out, maps, map_mode, w0):
              omega_0=float(w0), soft_omega=defaults.SOFT_OMEGA,
              title="vibration modes of a static layer")
     ds.attrs.update(a)
+    ds.attrs["kind"] = "Modes"
     return ds
 
 
@@ -194,4 +195,5 @@ def aggregate(datasets) -> xr.Dataset:
     out.attrs["n_layers"] = len(datasets)
     out.attrs["seeds"] = [int(d.attrs.get("seed", -1)) for d in datasets]
     out.attrs["title"] = "vibration modes aggregated over the static layers of one (prep, alpha)"
+    out.attrs["kind"] = "ModesAggregate"
     return out

@@ -3,7 +3,8 @@
 (:func:`incline.collect.add_modes`)."""
 from __future__ import annotations
 
-from ..io import read_netcdf, write_netcdf
+from ..io import write_netcdf
+from ..parameters import add_option
 from . import defaults
 from .spectrum import METHODS
 
@@ -20,14 +21,12 @@ def register(sub):
                                    "the lowest modes (docs/modes.md).")
     p.add_argument("layer", help="Layer netCDF file (incline prepare), static")
     p.add_argument("--out", required=True, help="Modes netCDF file to write")
-    p.add_argument("--method", choices=METHODS, default="full",
+    p.add_argument("--method", dest="spectrum", choices=METHODS, default="full",
                    help="full: every mode (dense eigh); lowest: the K lowest by shift-invert "
                         "(default %(default)s)")
     p.add_argument("--k", type=int, default=defaults.K_LOWEST,
                    help="modes computed with --method lowest (default %(default)s)")
-    p.add_argument("--epsilon", type=float, default=defaults.EPSILON,
-                   help="quasi-sliding threshold: mobilisation >= 1 - epsilon "
-                        "(default: the micro analysis's, %(default)s)")
+    add_option(p, "epsilon", default=defaults.EPSILON)
     p.add_argument("--n-maps", type=int, default=defaults.N_MAPS,
                    help="lowest non-zero modes whose displacement maps are written "
                         "(default %(default)s)")
@@ -43,8 +42,11 @@ def register(sub):
 
 
 def run_modes(args) -> int:
+    from ..datasets import read
+    from ..io import check_output
     from .analysis import analyse_layer
-    ds = analyse_layer(read_netcdf(args.layer), method=args.method, k=args.k,
+    check_output(args.out)
+    ds = analyse_layer(read(args.layer, "Layer"), method=args.spectrum, k=args.k,
                        epsilon=args.epsilon, n_maps=args.n_maps)
     write_netcdf(ds, args.out, **{k: ds.attrs[k] for k in _WILDCARDS if k in ds.attrs})
     for r, rule in enumerate(ds["contact_rule"].values):
@@ -55,8 +57,11 @@ def run_modes(args) -> int:
 
 
 def run_aggregate(args) -> int:
+    from ..datasets import read
+    from ..io import check_output
     from .analysis import aggregate
-    ds = aggregate([read_netcdf(path) for path in args.modes])
+    check_output(args.out)
+    ds = aggregate([read(path, "Modes") for path in args.modes])
     write_netcdf(ds, args.out, prep=ds.attrs["prep"], alpha=ds.attrs["alpha"])
     return 0
 
