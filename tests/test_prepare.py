@@ -55,9 +55,55 @@ def test_same_seed_same_layer_and_other_seed_differs():
 
 
 def test_supercritical_angle_ends_flowing():
-    ds = prepare_layer(PrepareConfig(prep="RL", alpha=35.0, n_grains=N, seed=1, max_time=60.0))
+    ds = prepare_layer(PrepareConfig(prep="RL", alpha=35.0, n_grains=N, seed=1, max_time=60.0,
+                                     flow_detect="off"))
     assert ds.attrs["outcome"] == "flowing"
     assert ds.attrs["sim_time"] == pytest.approx(60.0, abs=0.1)
+
+
+def test_steady_flow_criterion_on_synthetic_samples():
+    """The criterion holds for a steady or accelerating flow held over the window, never for
+    a decelerating one, one that dips below the level, or before a whole window has passed."""
+    from incline.prepare.flowing import steady_flow
+    t = np.arange(1, 41) * 2.5                      # 100 time units of samples
+    par = dict(window=50.0, ke_min=1.0, vx_min=0.1, trend_tol=0.05)
+    steady = 2.0 + 0.05 * np.sin(t)
+    got = steady_flow(t, steady, np.sqrt(steady), 0.0, *par.values())
+    assert got is not None and got[0] == pytest.approx(steady[t >= t[-1] - 50].min())
+    assert steady_flow(t, 2.0 + 0.01 * t, np.full(t.size, 1.0), 0.0, *par.values()) is not None
+    assert steady_flow(t, 3.0 - 0.01 * t, np.full(t.size, 1.0), 0.0, *par.values()) is None   # -23 %
+    dip = steady.copy()
+    dip[-5] = 0.5
+    assert steady_flow(t, dip, np.full(t.size, 1.0), 0.0, *par.values()) is None
+    assert steady_flow(t, steady, np.full(t.size, 1.0), 60.0, *par.values()) is None   # stretch too short
+    assert steady_flow(t, steady, np.full(t.size, 0.05), 0.0, *par.values()) is None   # not moving downhill
+
+
+def test_flowing_layer_called_early_in_shadow_and_on_modes():
+    """Shadow: the call is recorded, the run goes on to today's answer (flowing at max_time)
+    with the same trajectory as without the watch; on: the layer ends flowing at the call."""
+    kw = dict(prep="RL", alpha=35.0, n_grains=N, seed=1, max_time=80.0, flow_window=20.0)
+    off = prepare_layer(PrepareConfig(flow_detect="off", **kw))
+    sh = prepare_layer(PrepareConfig(flow_detect="shadow", **kw))
+    on = prepare_layer(PrepareConfig(flow_detect="on", **kw))
+    np.testing.assert_array_equal(off["x"].values, sh["x"].values)
+    assert sh.attrs["outcome"] == on.attrs["outcome"] == "flowing"
+    t_call = sh.attrs["info_flow_called_time"]
+    assert 20.0 <= t_call < 80.0
+    assert sh.attrs["sim_time"] == pytest.approx(80.0, abs=0.1)
+    assert on.attrs["info_flow_called_time"] == t_call
+    assert on.attrs["sim_time"] == pytest.approx(t_call)
+    assert on.attrs["info_flow_called_ke"] >= 1.0 and on.attrs["info_flow_called_vx"] >= 0.1
+    t, ke = sh["flow_t"].values, sh["flow_ke"].values
+    assert np.all(ke[(t >= t_call - 20.0) & (t <= t_call)] >= 1.0)
+    assert "flow_t" not in on and "info_flow_called_time" not in off.attrs
+
+
+def test_static_layer_is_never_called_flowing():
+    ds = prepare_layer(PrepareConfig(prep="RL", alpha=10.0, n_grains=N, seed=1, flow_detect="shadow"))
+    assert ds.attrs["outcome"] == "static"
+    assert np.isnan(ds.attrs["info_flow_called_time"])
+    assert ds["flow_ke"].values.max() > 0.1        # the rain was watched
 
 
 def test_av_layer_has_flowed_several_lengths_in_a_steady_flow():
@@ -111,6 +157,8 @@ def test_gg_grains_dropped_in_order_at_random_positions():
     (dict(alpha=45.0), "alpha"), (dict(alpha=-1.0), "alpha"), (dict(prep="XX"), "prep"),
     (dict(n_grains=10), "n_grains"), (dict(mu=-0.1), "mu"),
     (dict(prep="AV", max_time=25.0), "max_time"), (dict(release_time=0.0), "release_time"),
+    (dict(flow_detect="maybe"), "flow_detect"), (dict(flow_window=0.0), "flow_window"),
+    (dict(flow_trend_tol=1.0), "flow_trend_tol"),
 ])
 def test_bad_input_is_refused_before_simulating(kw, field):
     cfg = PrepareConfig(**{**dict(prep="RL", alpha=0.0, n_grains=N, seed=0), **kw})

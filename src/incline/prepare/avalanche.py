@@ -22,6 +22,7 @@ import numpy as np
 
 from ..dem.engine import SimulationError
 from .rain import rained
+from .flowing import FlowWatch
 from .settings import PrepareConfig
 from .settle import mean_travel, own_dynamics, runaway, settle
 
@@ -29,12 +30,22 @@ log = logging.getLogger("incline.prepare")
 
 
 def prepare_av(cfg: PrepareConfig, rng, ckpt=None):
-    """The AV layer: (Simulation, outcome, info, {}) (see :mod:`.protocols`). Checkpoint
-    stage ``av_flowed`` after the steady flow, before the tilt."""
+    """The AV layer: (Simulation, outcome, info, layer variables) (see :mod:`.protocols`).
+    Checkpoint stage ``av_flowed`` after the steady flow, before the tilt."""
     got = ckpt.load_sim("av_flowed") if ckpt else None
     if got:
         sim, info, arr = got
-        return _stop(sim, cfg, info, arr["x0"])
+        return tilt_and_settle(sim, cfg, info, arr["x0"])
+    sim, info, x0 = av_flow(cfg, rng)
+    if ckpt:
+        ckpt.save_sim("av_flowed", sim, info, {"x0": x0})
+    return tilt_and_settle(sim, cfg, info, x0)
+
+
+def av_flow(cfg: PrepareConfig, rng):
+    """The rained layer at av_flow_alpha flowed until steady and av_flow_lengths travelled
+    (module docstring): (Simulation, info, unwrapped x at the start of the flow). It does
+    not depend on cfg.alpha."""
     sim = rained(cfg, rng, cfg.av_flow_alpha)
     L = sim.L
     x0 = sim.unwrapped_x()
@@ -61,9 +72,7 @@ def prepare_av(cfg: PrepareConfig, rng, ckpt=None):
                 "angle where flows accelerate) or a longer av_max_flow_time")
     info = {"flow_time": sim.time, "flow_travel_L": travel, "flow_ke_per_grain": ke[-1],
             "flow_ke_drift": steady}
-    if ckpt:
-        ckpt.save_sim("av_flowed", sim, info, {"x0": x0})
-    return _stop(sim, cfg, info, x0)
+    return sim, info, x0
 
 
 def ke_drift(t, ke, window):
@@ -76,23 +85,26 @@ def ke_drift(t, ke, window):
     return float(last / prev - 1.0)
 
 
-def _stop(sim, cfg, info, x0):
+def tilt_and_settle(sim, cfg, info, x0):
     """Tilt abruptly to alpha; damp the whole system for av_quench_time; release it and let
     its own dynamics decide (module docstring): static, or flowing at max_time after the tilt."""
     t_tilt = sim.time
     t_end = t_tilt + cfg.max_time
     sim.set_alpha(cfg.alpha)
     nmob = max(1, int(np.sum(sim.fixed == 0)))
+    watch = FlowWatch(cfg, t0=t_tilt)
     try:
         sim.run(int(round(cfg.av_quench_time / sim.dt)), gamma=cfg.gamma_relax)
         info["ke_quenched"] = sim.kinetic_energy() / nmob
         t_armed = sim.time + cfg.release_time
-        own_dynamics(sim, cfg, t_end, "AV", t_armed=t_armed)
+        own_dynamics(sim, cfg, t_end, "AV", t_armed=t_armed, watch=watch)
         info["ke_released"] = sim.kinetic_energy() / nmob
         info["t_switch"] = sim.time - t_tilt
-        outcome = settle(sim, cfg, t_end, "AV", info, own_first=False)
+        outcome = settle(sim, cfg, t_end, "AV", info, own_first=False, watch=watch)
     except SimulationError as err:
         outcome = runaway(sim, err, info)
     info["t_settle"] = sim.time - t_tilt
     info["mean_travel_L"] = mean_travel(sim, x0) / sim.L
-    return sim, outcome, info, {}
+    layer_vars = {}
+    watch.record(info, layer_vars)
+    return sim, outcome, info, layer_vars

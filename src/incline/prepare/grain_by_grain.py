@@ -31,6 +31,7 @@ from ..dem.deposit import Deposit
 from ..dem.engine import SimulationError, StaticCriterion
 from ..io import attrs
 from .box import grain_masses, substrate_and_sizes
+from .flowing import FlowWatch
 from .settings import PrepareConfig
 from .settle import runaway, settle
 
@@ -162,8 +163,9 @@ def prepare_gg(cfg: PrepareConfig, rng, ckpt=None):
             "drop_regions": stats["drop_regions"], "drops_unsettled": stats["drop_unsettled"],
             "global_relaxations": stats["global_relaxations"], "global_steps": stats["global_steps"],
             "global_wall": stats["global_wall"]}
+    watch = FlowWatch(cfg)
     try:
-        outcome = settle(sim, cfg, cfg.max_time, "GG final", info)
+        outcome = settle(sim, cfg, cfg.max_time, "GG final", info, watch=watch)
     except SimulationError as err:
         outcome = runaway(sim, err, info)
     info["t_settle"] = sim.time
@@ -172,4 +174,5 @@ def prepare_gg(cfg: PrepareConfig, rng, ckpt=None):
         "gg_drop_x": ("drop", drops[:, 0], attrs("length", "x of each GG drop, in order")),
         "gg_drop_y": ("drop", drops[:, 1], attrs("length", "y of each GG drop, in order")),
     }
+    watch.record(info, layer_vars)
     return sim, outcome, info, layer_vars

@@ -9,6 +9,7 @@ import numpy as np
 
 from ..dem.engine import Simulation, SimulationError
 from .box import grain_masses, substrate_and_sizes
+from .flowing import FlowWatch
 from .settings import PrepareConfig
 from .settle import mean_travel, own_dynamics, runaway, settle
 
@@ -34,21 +35,26 @@ def prepare_rl(cfg: PrepareConfig, rng, ckpt=None):
     """The RL layer: (Simulation, outcome, info, {}) (see :mod:`.protocols`). Checkpoint
     stage ``rl_natural`` after the rain's own dynamics."""
     got = ckpt.load_sim("rl_natural") if ckpt else None
+    watch = FlowWatch(cfg)
     if got:
         sim, info, arr = got
         x0 = arr["x0"]
+        watch.restore(arr, info.pop("flow_watch"))
     else:
         sim = rained(cfg, rng, cfg.alpha)
         x0 = sim.unwrapped_x()
         info = {}
     try:
         if not got:
-            info.update(own_dynamics(sim, cfg, cfg.max_time, "RL"))
+            info.update(own_dynamics(sim, cfg, cfg.max_time, "RL", watch=watch))
             if ckpt:
-                ckpt.save_sim("rl_natural", sim, info, {"x0": x0})
-        outcome = settle(sim, cfg, cfg.max_time, "RL", info, own_first=False)
+                warr, winfo = watch.state()
+                ckpt.save_sim("rl_natural", sim, {**info, "flow_watch": winfo}, {"x0": x0, **warr})
+        outcome = settle(sim, cfg, cfg.max_time, "RL", info, own_first=False, watch=watch)
     except SimulationError as err:
         outcome = runaway(sim, err, info)
     info["t_settle"] = sim.time
     info["mean_travel_L"] = mean_travel(sim, x0) / sim.L
-    return sim, outcome, info, {}
+    layer_vars = {}
+    watch.record(info, layer_vars)
+    return sim, outcome, info, layer_vars

@@ -4,7 +4,8 @@ Box: period L = sqrt(N a / (phi_guess * aspect)), rounded to 0.01 <d>, with a = 
 the mean grain area and aspect = h/L; phi_guess only sizes the box, h and phi are measured.
 Lengths in <d>, times in sqrt(<d>/g), energies in <m> g <d>, angles in degrees. What each
 field does is said where it is used: settle.py (ke_switch, gamma_relax, release_time,
-max_time), rain.py (rl_*), avalanche.py (av_*), grain_by_grain.py (gg_*).
+max_time), rain.py (rl_*), avalanche.py (av_*), grain_by_grain.py (gg_*), flowing.py
+(flow_*: a flowing layer recognised early).
 """
 from __future__ import annotations
 
@@ -14,6 +15,7 @@ import math
 import numpy as np
 
 from .. import config as C
+from .flowing import FLOW_MODES
 from ..dem import grains as G
 from ..dem.engine import GAMMA_RELAX, StaticCriterion
 from ..dem.params import ContactModel
@@ -64,6 +66,11 @@ class PrepareConfig:
     gg_scheme: str = "local"
     gg_global_rows: float = 0.25
     gg_checkpoint_every: int = 200
+    flow_detect: str = "shadow"
+    flow_window: float = 50.0
+    flow_ke_min: float = 1.0
+    flow_vx_min: float = 0.1
+    flow_trend_tol: float = 0.05
 
     def validate(self):
         """One clear error naming the field and its allowed range, before any simulation."""
@@ -81,6 +88,10 @@ class PrepareConfig:
             bad("phi_guess", self.phi_guess, "[0.3, 0.9]")
         if not (self.av_flow_alpha > 0 and self.av_flow_alpha < 60):
             bad("av_flow_alpha", self.av_flow_alpha, "(0, 60) degrees")
+        if self.flow_detect not in FLOW_MODES:
+            bad("flow_detect", self.flow_detect, f"one of {FLOW_MODES}")
+        if not (0.0 <= self.flow_trend_tol < 1.0):
+            bad("flow_trend_tol", self.flow_trend_tol, "[0, 1)")
         if self.gg_scheme not in ("local", "full"):
             bad("gg_scheme", self.gg_scheme, "'local' or 'full'")
         if not (self.gg_global_rows >= 0 and math.isfinite(self.gg_global_rows)):
@@ -88,7 +99,7 @@ class PrepareConfig:
         for f in ("max_time", "gamma_relax", "ke_switch", "rl_pitch", "av_flow_lengths",
                   "gg_gap", "gg_active_radius", "gg_shell", "gg_force_tol", "gg_hold_time",
                   "gg_gamma", "av_steady_window", "av_steady_tol", "av_quench_time",
-                  "release_time"):
+                  "release_time", "flow_window", "flow_ke_min", "flow_vx_min"):
             v = getattr(self, f)
             if not (v > 0 and math.isfinite(v)):
                 bad(f, v, "> 0")

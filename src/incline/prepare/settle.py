@@ -18,6 +18,9 @@ docs/conventions.md; kinetic energies per mobile grain in <m> g <d>, times in sq
   gamma and could jam after a time set only by how long one waits (docs/prepare.md).
 * Time limit: the simulated time of the settling stage is capped by ``max_time``; beyond
   it the outcome is ``flowing`` (how the default was chosen: docs/prepare.md).
+* Flowing recognised early (:mod:`.flowing`, ``flow_detect``): a watch sampled at every
+  own-dynamics chunk may call the layer ``flowing`` before max_time (mode "on"), or only
+  record when it would have (mode "shadow").
 * Runaway flows (:func:`runaway`): well above alpha_c a layer can accelerate until impacts
   overlap more than the engine allows or a grain is thrown out of the box. If that
   happens while the mobile grains' mean downhill velocity exceeds ``RUNAWAY_VX``, the
@@ -34,6 +37,7 @@ import time as _time
 import numpy as np
 
 from ..dem.engine import ERR_BOX, ERR_OVERLAP, Simulation, SimulationError
+from .flowing import FlowWatch
 from .settings import PrepareConfig
 
 log = logging.getLogger("incline.prepare")
@@ -42,16 +46,23 @@ RUNAWAY_VX = 1.0      # sqrt(g <d>): mean downhill velocity of a runaway flow (m
 
 
 def own_dynamics(sim: Simulation, cfg: PrepareConfig, t_budget: float, label: str,
-                 t_armed: float = 0.0) -> dict:
+                 t_armed: float = 0.0, watch: FlowWatch | None = None) -> dict:
     """The protocol's own dynamics (contact damping only) until KE/grain < ke_switch (checked
-    only once sim.time >= t_armed) or simulated time t_budget; returns {"t_switch": time}."""
+    only once sim.time >= t_armed) or simulated time t_budget, or until ``watch`` (a
+    :class:`.flowing.FlowWatch`, sampled at every chunk end) calls the layer flowing in
+    mode "on"; returns {"t_switch": time}."""
     chunk = 2000
     last = _time.monotonic()
     nmob = max(1, int(np.sum(sim.fixed == 0)))
     t_end = t_budget
+    if watch is not None:
+        watch.start_stretch(sim.time)
     while sim.time < t_end - 0.5 * sim.dt:
         n = min(chunk - sim.step % chunk, int(round((t_end - sim.time) / sim.dt)))
         sim.run(n)
+        if watch is not None and watch.sample(sim):
+            log.info("%s: t %.1f  called flowing (steady flow)", label, sim.time)
+            break
         ke = sim.kinetic_energy() / nmob
         if _time.monotonic() - last > 5.0:
             log.info("%s: step %d  t %.1f  KE/grain %.3g", label, sim.step, sim.time, ke)
@@ -101,17 +112,19 @@ def runaway(sim: Simulation, err: SimulationError, info: dict) -> str:
 
 
 def settle(sim: Simulation, cfg: PrepareConfig, t_end: float, label: str, info: dict,
-           t_armed: float = 0.0, own_first: bool = True) -> str:
+           t_armed: float = 0.0, own_first: bool = True, watch: FlowWatch | None = None) -> str:
     """Own dynamics until KE/grain < ke_switch (not before t_armed; skipped the first time
     when own_first is False), quench, release check; repeated until the layer holds
-    ("static") or simulated time t_end ("flowing"). Records in info the number of release
-    checks and the last one's largest KE/grain and grain displacement."""
+    ("static") or simulated time t_end ("flowing"), or until ``watch`` calls it flowing
+    (mode "on", :mod:`.flowing`). Records in info the number of release checks and the
+    last one's largest KE/grain and grain displacement."""
     checks = 0
     while True:
         if own_first:
-            own_dynamics(sim, cfg, t_end, label, t_armed=t_armed)
+            own_dynamics(sim, cfg, t_end, label, t_armed=t_armed, watch=watch)
         own_first = True
-        if sim.time >= t_end - 0.5 * sim.dt or quench(sim, cfg, t_end, label) == "flowing":
+        if (sim.time >= t_end - 0.5 * sim.dt or (watch is not None and watch.stop)
+                or quench(sim, cfg, t_end, label) == "flowing"):
             info["release_checks"] = checks
             return "flowing"
         held, ke_max, disp = release_check(sim, cfg, t_end)
