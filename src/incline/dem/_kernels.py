@@ -285,23 +285,61 @@ def pair_forces_scatter(x, y, vx, vy, w, radius, mass, pi, pj, xi, eta, pft, pfn
         fx[g] = 0.0
         fy[g] = 0.0
         tq[g] = 0.0
+    h = 0.5 * L
     for p in range(pi.shape[0]):
+        # _pair_law written out: through the helper (a tuple returned per pair) this loop
+        # took 15-20 % longer (benchmarks/dem_profile.py); same operations in the same order
         i = pi[p]
         j = pj[p]
-        fxp, fyp, ft, fn, sp, deep, touch = _pair_law(i, j, x, y, vx, vy, w, radius, xi[p], eta[p],
-                                                      kn, kt, mu, dt, L, update_history,
-                                                      max_overlap_frac)
-        if deep:
+        dx = x[j] - x[i]
+        if dx > h:
+            dx -= L
+        elif dx < -h:
+            dx += L
+        dy = y[j] - y[i]
+        rs = radius[i] + radius[j]
+        r2 = dx * dx + dy * dy
+        if r2 >= rs * rs:
+            if update_history:
+                xi[p] = 0.0
+            pft[p] = 0.0
+            pfn[p] = 0.0
+            continue
+        r = math.sqrt(r2)
+        nx = dx / r
+        ny = dy / r
+        delta = rs - r
+        rmin = radius[i] if radius[i] < radius[j] else radius[j]
+        if delta > max_overlap_frac * rmin:
             bad[0] = p
+        dvx = vx[j] - vx[i]
+        dvy = vy[j] - vy[i]
+        vn = dvx * nx + dvy * ny
+        vt = -dvx * ny + dvy * nx - (radius[i] * w[i] + radius[j] * w[j])
+        fn = kn * delta - eta[p] * vn
+        if fn < 0.0:
+            fn = 0.0
+        s = xi[p]
         if update_history:
-            xi[p] = sp
+            s += vt * dt
+        ft = -kt * s
+        fmax = mu * fn
+        if ft > fmax:
+            ft = fmax
+            s = -ft / kt if kt > 0.0 else 0.0
+        elif ft < -fmax:
+            ft = -fmax
+            s = -ft / kt if kt > 0.0 else 0.0
+        if update_history:
+            xi[p] = s
         pft[p] = ft
         pfn[p] = fn
-        if touch:
-            fx[i] -= fxp
-            fy[i] -= fyp
-            fx[j] += fxp
-            fy[j] += fyp
+        fxp = fn * nx - ft * ny
+        fyp = fn * ny + ft * nx
+        fx[i] -= fxp
+        fy[i] -= fyp
+        fx[j] += fxp
+        fy[j] += fyp
         tq[i] += ft
         tq[j] += ft
     for g in range(n):
@@ -329,11 +367,13 @@ def accumulate(radius, mass, ptr, pair, sign, pfx, pfy, pft, gx, gy, extfx, extf
 
 
 @njit(parallel=True, **NUMBA_OPTS)
-def kick_drift(x, y, vx, vy, w, fx, fy, tq, mass, inertia, fixed, img, xb, yb,
+def kick_drift(x, y, vx, vy, w, fx, fy, tq, inv_mass, inv_inertia, fixed, img, xb, yb,
                dt, L, gamma, y_lo, y_hi, skin, flags):
     """First half of a velocity-Verlet step for mobile grains: a kick of dt/2, then a
     drift of dt, with x wrapped into [0, L) and its image counter updated. Global viscous
     damping -gamma m v (and -gamma I w) acts in the kicks (gamma = 0 outside relaxation).
+    Accelerations are forces times the inverse mass (inertia): a division per grain and
+    component took 3/4 of the kicks' time.
 
     flags[0]: grains whose displacement since the last list build exceeds skin/2;
     flags[1]: a NaN grain (index + 1); flags[2]: a grain out of [y_lo, y_hi] (index + 1).
@@ -345,9 +385,9 @@ def kick_drift(x, y, vx, vy, w, fx, fy, tq, mass, inertia, fixed, img, xb, yb,
     for g in prange(n):
         if fixed[g]:
             continue
-        ax = fx[g] / mass[g] - gamma * vx[g]
-        ay = fy[g] / mass[g] - gamma * vy[g]
-        aw = tq[g] / inertia[g] - gamma * w[g]
+        ax = fx[g] * inv_mass[g] - gamma * vx[g]
+        ay = fy[g] * inv_mass[g] - gamma * vy[g]
+        aw = tq[g] * inv_inertia[g] - gamma * w[g]
         vx[g] += hdt * ax
         vy[g] += hdt * ay
         w[g] += hdt * aw
@@ -373,15 +413,15 @@ def kick_drift(x, y, vx, vy, w, fx, fy, tq, mass, inertia, fixed, img, xb, yb,
 
 
 @njit(parallel=True, **NUMBA_OPTS)
-def final_kick(vx, vy, w, fx, fy, tq, mass, inertia, fixed, dt, gamma):
+def final_kick(vx, vy, w, fx, fy, tq, inv_mass, inv_inertia, fixed, dt, gamma):
     """Second half kick of velocity Verlet (damping on the half-step velocity)."""
     hdt = 0.5 * dt
     for g in prange(vx.shape[0]):
         if fixed[g]:
             continue
-        vx[g] += hdt * (fx[g] / mass[g] - gamma * vx[g])
-        vy[g] += hdt * (fy[g] / mass[g] - gamma * vy[g])
-        w[g] += hdt * (tq[g] / inertia[g] - gamma * w[g])
+        vx[g] += hdt * (fx[g] * inv_mass[g] - gamma * vx[g])
+        vy[g] += hdt * (fy[g] * inv_mass[g] - gamma * vy[g])
+        w[g] += hdt * (tq[g] * inv_inertia[g] - gamma * w[g])
 
 
 @njit(**NUMBA_OPTS)
@@ -431,12 +471,14 @@ def run_kernel(nsteps, x, y, vx, vy, w, fx, fy, tq, img, radius, mass, inertia, 
     """
     flags = np.zeros(3, np.int64)
     bad = -np.ones(1, np.int64)
+    inv_mass = 1.0 / mass
+    inv_inertia = 1.0 / inertia
     g = math.sqrt(gx * gx + gy * gy)
     if g == 0.0:
         g = 1.0
     for s in range(nsteps):
         if s > 0 or not midstep:
-            kick_drift(x, y, vx, vy, w, fx, fy, tq, mass, inertia, fixed, img, xb, yb,
+            kick_drift(x, y, vx, vy, w, fx, fy, tq, inv_mass, inv_inertia, fixed, img, xb, yb,
                        dt, L, gamma, y_lo, y_hi, skin, flags)
             if flags[1] > 0:
                 out[3] = flags[1] - 1
@@ -459,7 +501,7 @@ def run_kernel(nsteps, x, y, vx, vy, w, fx, fy, tq, img, radius, mass, inertia, 
         if not serial:
             accumulate(radius, mass, ptr, pair, sign, pfx, pfy, pft, gx, gy, extfx, extfy,
                        fx, fy, tq)
-        final_kick(vx, vy, w, fx, fy, tq, mass, inertia, fixed, dt, gamma)
+        final_kick(vx, vy, w, fx, fy, tq, inv_mass, inv_inertia, fixed, dt, gamma)
         if hold_checks > 0 and (step0 + s + 1) % check_every == 0:
             fm, tm, ke = equilibrium_measures(fx, fy, tq, vx, vy, w, mass, inertia, radius, fixed, g)
             out[0] = fm
