@@ -3,6 +3,11 @@
     python benchmarks/flowing_early.py run OUT.jsonl N PREP ALPHAS SEEDS [MAX_TIME]
     python benchmarks/flowing_early.py table OUT.jsonl [OUT2.jsonl ...] [--window W]
         [--ke-min K] [--vx-min V] [--trend-tol T]
+    python benchmarks/flowing_early.py from-layers OUT.jsonl LAYER.nc [LAYER.nc ...]
+
+``from-layers`` appends the records of Layer files prepared in shadow mode (the default),
+e.g. those of a study run, so that ``table`` validates the criterion on them (AV: the flow
+stage's wall time is not in the file; its simulated time is).
 
 ``run`` prepares each layer (PREP one of RL, AV, GG; ALPHAS and SEEDS comma-separated; one
 thread, one layer at a time) with ``flow_detect="shadow"``: the criterion records when it
@@ -201,8 +206,30 @@ def table(paths, par):
         print("# no window >= 5 calls a stopped layer flowing with these thresholds")
 
 
+def from_layers(out: Path, paths):
+    from incline.io import read_netcdf
+    with out.open("a") as f:
+        for p in paths:
+            ds = read_netcdf(p)
+            a = ds.attrs
+            if "flow_t" not in ds:
+                print(f"# {p}: not prepared in shadow mode, skipped")
+                continue
+            rec = dict(prep=a["prep"], n=int(a["n_grains"]), alpha=float(a["alpha"]), seed=int(a["seed"]),
+                       max_time=float(a["prep_max_time"]), outcome=a["outcome"],
+                       t_settle=float(a["info_t_settle"]), called=float(a["info_flow_called_time"]),
+                       called_wall=float(a["info_flow_called_wall"]), wall=float(a["wall_time"]),
+                       wall_before=0.0, t_before=float(a.get("info_flow_time", 0.0)),
+                       ke_switch=float(a["prep_ke_switch"]),
+                       par=[float(a[f"prep_flow_{k}"]) for k in ("window", "ke_min", "vx_min", "trend_tol")],
+                       **{k: [float(v) for v in ds[k].values] for k in ("flow_t", "flow_ke", "flow_vx", "flow_t0")})
+            f.write(json.dumps(rec) + "\n")
+
+
 def main(argv):
-    if argv[0] == "run":
+    if argv[0] == "from-layers":
+        from_layers(Path(argv[1]), argv[2:])
+    elif argv[0] == "run":
         out, n, prep, alphas, seeds = argv[1], int(argv[2]), argv[3], argv[4], argv[5]
         max_time = float(argv[6]) if len(argv) > 6 else 1000.0
         run(Path(out), n, prep, [float(a) for a in alphas.split(",")],
