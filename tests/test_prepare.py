@@ -209,7 +209,8 @@ def test_killed_preparation_resumes_from_checkpoint_bit_for_bit(tmp_path, prep, 
     prepare_to_file(cfg, out)
     assert not (tmp_path / "layer.nc.ckpt.nc").exists()
     a, b = read_netcdf(ref), read_netcdf(out)
-    for v in ("x", "y", "vx", "vy", "w", "fn", "ft", "contact_i", "contact_j"):
+    for v in ("x", "y", "vx", "vy", "w", "fn", "ft", "contact_i", "contact_j",
+              "flow_t", "flow_ke", "flow_vx", "flow_t0"):   # the flowing watch resumes too
         np.testing.assert_array_equal(a[v].values, b[v].values)
     assert a.attrs["sim_time"] == b.attrs["sim_time"]
 
