@@ -185,7 +185,7 @@ def table(paths, par):
                 line += (f"; stopped layers: latest stop {max(r['t_settle'] for r in st):.1f}, longest "
                          f"level run {max(r['level'] for r in st):.1f} (window {par['window']:g}), "
                          f"largest KE/grain held over a window {held:.3g} (ke_min / it = "
-                         f"{par['ke_min'] / max(held, 1e-300):.2f})")
+                         + (f"{par['ke_min'] / held:.2f})" if held > 0 else "inf)"))
             if fl:
                 calls = [r["c"] for r in fl]
                 line += f"; calls at {min(calls):.1f}-{max(calls):.1f} (median {np.median(calls):.1f})"
@@ -194,6 +194,21 @@ def table(paths, par):
                 wr = [(r["wall_before"] + r["cw"]) / (r["wall_before"] + r["wall"]) for r in fl]
                 line += f", (wall) {np.mean(wr):.3f} (max {max(wr):.3f})"
             print(line)
+    print("\n| N | prep | alpha | layers | static | latest stop | largest KE/grain held by a stopped layer "
+          "| flowing called | calls at | cost early/today (sim time) |")
+    print("|---|---|---|---|---|---|---|---|---|---|")
+    for key in sorted({(r["n"], r["prep"], r["alpha"]) for r in rows}):
+        sub = [r for r in rows if (r["n"], r["prep"], r["alpha"]) == key]
+        st = [r for r in sub if r["outcome"] == "static"]
+        fl = [r for r in sub if r["outcome"] == "flowing"]
+        cl = [r for r in fl if not math.isnan(r["c"])]
+        ratio = [(r["t_before"] + r["c"]) / (r["t_before"] + r["max_time"]) for r in cl]
+        print(f"| {key[0]} | {key[1]} | {key[2]:g} | {len(sub)} | {len(st)} | "
+              + (f"{max(r['t_settle'] for r in st):.0f}" if st else "-") + " | "
+              + (f"{max(held_level(r, par['window']) for r in st):.3f}" if st else "-") + " | "
+              + f"{len(cl)} of {len(fl)} | "
+              + (f"{min(r['c'] for r in cl):.0f}-{max(r['c'] for r in cl):.0f}" if cl else "-") + " | "
+              + (f"{np.mean(ratio):.2f}" if cl else "-") + " |")
     st = [r for r in rows if r["outcome"] == "static"]
     for w in (5, 10, 15, 20, 25, 30, 40, 50, 75, 100):
         bad = [r for r in st if not math.isnan(call_time(r, w, par["ke_min"], par["vx_min"],

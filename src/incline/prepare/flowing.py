@@ -20,7 +20,7 @@ the samples are kept as Layer variables ``flow_t``, ``flow_ke``, ``flow_vx``,
 criterion), ``"on"`` (the layer ends ``flowing``
 when the criterion holds). In ``"shadow"`` and ``"on"`` the Layer's attributes say when it
 was called (``info_flow_called_time``, simulated time since the protocol's start;
-``info_flow_called_wall``, wall seconds since the preparation started) and why
+``info_flow_called_wall``, wall seconds since the protocol started, AV: since the tilt) and why
 (``info_flow_called_ke``, ``info_flow_called_vx``: the window's smallest kinetic energy
 per grain and mean velocity; ``info_flow_called_ke_trend``, ``info_flow_called_vx_trend``:
 second-half over first-half means, minus one); NaN when never called. The validation,

@@ -118,6 +118,7 @@ def prepare_gg(cfg: PrepareConfig, rng, ckpt=None):
     xdrop = rng.uniform(0.0, L, cfg.n_grains)
     deposit = Deposit(xs, ys, rs, ms, np.ones(len(xs)), L, capacity=cfg.n_grains)
     crit = drop_criterion(cfg)
+    watch = FlowWatch(cfg)   # watches the final settle; its wall clock starts with the drops
     stats = {"drop_steps": [], **{k: 0 for k in COUNTERS}}
     drops = []
     last = _time.monotonic()
@@ -163,7 +164,6 @@ def prepare_gg(cfg: PrepareConfig, rng, ckpt=None):
             "drop_regions": stats["drop_regions"], "drops_unsettled": stats["drop_unsettled"],
             "global_relaxations": stats["global_relaxations"], "global_steps": stats["global_steps"],
             "global_wall": stats["global_wall"]}
-    watch = FlowWatch(cfg)
     try:
         outcome = settle(sim, cfg, cfg.max_time, "GG final", info, watch=watch)
     except SimulationError as err:
