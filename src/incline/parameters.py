@@ -195,6 +195,15 @@ _TABLE = [
     _p("psi_bins", int, 36, "bins of P(psi) on [0, 180)", lo=1),
     _p("order", int, 4, "highest (even) multiple of psi in the Fourier fit", lo=2, even=True),
     _p("own_weight_tol", float, 0.01, "own-weight grains: load along gravity / weight", **_NONNEG),
+    # --- early recognition of a flowing layer (prepare/flowing.py)
+    _p("flow_detect", str, "shadow", "flowing-layer detection: off; shadow (record when the "
+       "criterion would call the layer flowing, run on); on (end the run at that call)",
+       choices=("off", "shadow", "on")),
+    _p("flow_window", float, 50.0, "time the flow criterion must hold, sqrt(<d>/g)", **_POS),
+    _p("flow_ke_min", float, 1.0, "flow criterion: kinetic energy per grain, <m> g <d>", **_POS),
+    _p("flow_vx_min", float, 0.1, "flow criterion: mean downhill velocity, sqrt(g <d>)", **_POS),
+    _p("flow_trend_tol", float, 0.05, "flow criterion: allowed fall of the second half's means "
+       "against the first half's", lo=0.0, hi=1.0, hi_open=True),
     # --- the fit, the figures, the export
     _p("map_size", int, 41, "points per axis of the Delta(R, T) map", lo=3),
     _p("n_boot", int, 100, "bootstrap resamples (over layers, see --boot-levels) for the "

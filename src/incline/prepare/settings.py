@@ -4,7 +4,8 @@ Box: period L = sqrt(N a / (phi_guess * aspect)), rounded to 0.01 <d>, with a = 
 the mean grain area and aspect = h/L; phi_guess only sizes the box, h and phi are measured.
 Lengths in <d>, times in sqrt(<d>/g), energies in <m> g <d>, angles in degrees. What each
 field does is said where it is used: settle.py (ke_switch, gamma_relax, release_time,
-max_time), rain.py (rl_*), avalanche.py (av_*), grain_by_grain.py (gg_*).
+max_time), rain.py (rl_*), avalanche.py (av_*), grain_by_grain.py (gg_*), flowing.py
+(flow_*: a flowing layer recognised early).
 """
 from __future__ import annotations
 
@@ -12,6 +13,7 @@ import dataclasses
 import math
 
 from .. import config as C
+from .flowing import FLOW_MODES
 from ..dem import grains as G
 from ..dem.engine import GAMMA_RELAX, StaticCriterion
 from ..dem.params import ContactModel
@@ -64,6 +66,11 @@ class PrepareConfig:
     gg_scheme: str = "local"
     gg_global_rows: float = 0.25
     gg_checkpoint_every: int = 200
+    flow_detect: str = "shadow"
+    flow_window: float = 50.0
+    flow_ke_min: float = 1.0
+    flow_vx_min: float = 0.1
+    flow_trend_tol: float = 0.05
 
     def validate(self):
         """One clear error naming the field and its allowed range, before any simulation:
