@@ -92,7 +92,8 @@ def test_smoke_dag_dry_run(wf):
     ("max_time=1", "max_time = 1.0 is outside the allowed range"),
     ("alpha_c={max_time: 5}", "alpha_c: prepare: max_time"),
     # the fit's options, parsed by `incline fit`'s own parser
-    ("fit_options={map_size: abc}", "fit_options: argument --map-size: invalid int value"),
+    ("fit_options={map_size: abc}", "fit_options: argument --map-size: 'abc' is not an integer"),
+    ("fit_options={map_size: 2}", "fit_options: argument --map-size: '2' is outside the allowed"),
     ("fit_options={bogus: 1}", "fit_options: unrecognized arguments: --bogus 1"),
     # scale names become paths and shell words
     ("scale=$(touch pwned)", "scale name '$(touch pwned)'"),
