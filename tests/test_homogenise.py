@@ -62,3 +62,13 @@ def test_band_and_window_do_not_matter_for_a_homogeneous_lattice():
         assert np.abs(C - Ca).max() < 1e-9 * np.abs(Ca).max(), (window, band)
     with pytest.raises(ValueError, match="inside the window"):
         stiffness_voigt_sim(ds, window=(0.3, 0.7), band=(0.2, 0.6))
+
+
+def test_a_layer_too_thin_for_a_bulk_band_gives_nan_and_says_so():
+    from incline.homogenise.direct import layer_dataset
+    thin = rhombic_layer(36.0, 1, 0, m=8, thickness=4.0)
+    out = layer_dataset(thin, window=(0.15, 0.85), margin=2.0)
+    assert out.attrs["direct_status"] == "too_thin"
+    assert np.isnan(out["C"].values).all() and np.isnan(float(out["tau"]))
+    ok = layer_dataset(rhombic_layer(36.0, 1, 0, m=8, thickness=14.0))
+    assert ok.attrs["direct_status"] == "ok" and np.isfinite(ok["C"].values).all()

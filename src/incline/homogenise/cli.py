@@ -17,6 +17,10 @@ def _direct(args):
     wild = {k: layer.attrs[k] for k in ("prep", "alpha", "seed") if k in layer.attrs}
     write_netcdf(out, args.out, config={"window": list(args.window), "margin": args.margin},
                  **wild)
+    if out.attrs["direct_status"] != "ok":
+        print(f"no direct tensor ({out.attrs['direct_status']}: h = {layer.attrs.get('h')}, "
+              f"window {list(args.window)}, margin {args.margin}) -> {args.out}")
+        return 0
     print(f"tau = {float(out['tau']):.1f} deg, E2/E1 = {float(out['E2_over_E1']):.3f}, "
           f"G/E1 = {float(out['G_over_E1']):.3f}, En/Et = {float(out['En_over_Et']):.3f} -> {args.out}")
     return 0

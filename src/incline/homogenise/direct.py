@@ -56,16 +56,20 @@ def _coords():
 
 
 def layer_dataset(layer: xr.Dataset, *, window=WINDOW, margin=MARGIN) -> xr.Dataset:
-    """The direct tensor of one layer (module docstring); a layer that is not static
-    gives NaN numbers and its outcome."""
+    """The direct tensor of one layer (module docstring); a layer that is not static, or
+    too thin for a measured band of at least 1 <d> between the window's margins, gives NaN
+    numbers and says so in ``direct_status`` (``ok``, ``not_static``, ``too_thin``)."""
     out = xr.Dataset(coords=_coords())
     keep = {k: layer.attrs[k] for k in ("prep", "alpha", "seed", "h", "L", "outcome")
             if k in layer.attrs}
     static = layer.attrs.get("outcome") == "static"
-    if static:
+    h = float(layer.attrs.get("h", np.nan))
+    band = (float(window[1]) * h - margin) - (float(window[0]) * h + margin)
+    status = "not_static" if not static else ("too_thin" if not band >= 1.0 else "ok")
+    if status == "ok":
         C, info = layer_stiffness_nt(layer, window=window, margin=margin)
         r = numbers(C)
-    else:
+    else:   # no tensor: NaN numbers, the reason recorded (left out of the aggregate)
         C, info, r = np.full((3, 3), np.nan), {}, {k: np.nan for k in NUMBERS}
     out["C"] = (("voigt_i", "voigt_j"), C, attrs(
         "stress", "tangent stiffness of the bulk window, (nn, tt, tn) Voigt with engineering "
@@ -81,6 +85,7 @@ def layer_dataset(layer: xr.Dataset, *, window=WINDOW, margin=MARGIN) -> xr.Data
                       "window_over_h": list(map(float, window)), "margin": float(margin)})
     for k, v in info.items():
         out.attrs[f"direct_{k}"] = v
+    out.attrs["direct_status"] = status
     out.attrs["kind"] = "ElasticDirect"
     return out
 
