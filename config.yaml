@@ -27,13 +27,14 @@ scales:
     thetas: [0, -60]
     coarse_graining_w: 3.0
     fit_options: {n_boot: 30}
+    # the scan at the study's N = 200, bisected to 4 deg only: a few rounds of 2 layers
+    # (the study keeps absolute angles, so that its layers need not wait for the scan)
     alpha_c:
       preps: [GG, RL, AV]
-      alphas: [14, 20, 26]
+      alphas: [14, 26]
       seeds: [0, 1]
-      n_grains: 100
-      aspect: 0.25
-      max_time: 150
+      resolution: 4
+      max_rounds: 5
 
   # About an hour on 2 cores: enough layers and loads for visibly converged averages.
   small:
@@ -48,22 +49,18 @@ scales:
     coarse_graining_w: 4.0
     alpha_c:
       preps: [GG, RL, AV]
-      # brackets the measured transitions at N = 300 (RL 18.25, AV 18.2, GG 27.0 deg,
-      # docs/prepare.md); one list serves the three preparations
-      alphas: [14, 16, 18, 20, 24, 26, 28]
+      # the first bracket, around the measured transitions at N = 300 (RL 18.25, AV 18.2,
+      # GG 27.0 deg, docs/prepare.md); bisected to 1 deg at the study's N = 1600
+      alphas: {GG: [24, 30], RL: [15, 21], AV: [15, 21]}
       seeds: [0, 1, 2]
-      n_grains: 300
-      aspect: 0.1667
-      max_time: 1000
+      resolution: 1
 
-  # The paper's scale: N = 3600, h ~ 23 <d>, alpha grids up to (and across) alpha_c,
-  # 10 layers x 13 loads = 130 loads per alpha, the theta set of the fits.
+  # The paper's scale: N = 3600, h ~ 23 <d>, 10 angles per preparation from 0 to just
+  # below its own alpha_c (scanned first at the same N), 10 layers x 13 loads = 130 loads
+  # per alpha, the theta set of the fits.
   paper:
     preps: [GG, RL, AV]
-    alphas:
-      GG: [0, 2, 4, 6, 8, 9, 10, 12, 14, 16, 18, 19, 20, 20.5]
-      RL: [0, 4, 8, 12, 14, 16, 17.25, 18, 20]
-      AV: [0, 4, 8, 12, 14, 16, 18, 19, 20, 20.5]
+    alpha_fractions: [0, 0.2, 0.4, 0.6, 0.7, 0.8, 0.9, 0.95, 0.98, 0.99]
     seeds: [0, 1, 2, 3, 4, 5, 6, 7, 8, 9]
     n_grains: 3600
     aspect: 0.1667
@@ -73,10 +70,9 @@ scales:
     coarse_graining_w: 6.0
     alpha_c:
       preps: [GG, RL, AV]
-      # brackets the measured transitions at N = 900 (RL 16.75, AV 16.5, GG 24.5 deg,
-      # docs/prepare.md), not the paper's 20.8; one list serves the three preparations
-      alphas: [15, 15.5, 16, 16.5, 17, 17.5, 18, 22, 23, 24, 25, 26]
+      # the first bracket, around the transitions measured at N = 900 (RL 16.75, AV 16.5,
+      # GG 24.5 deg, docs/prepare.md) and N = 3600 (RL, AV flow above ~15.5); bisected
+      # to 0.25 deg at the study's N = 3600, aspect 1/6
+      alphas: {GG: [21, 27], RL: [13, 19], AV: [13, 19]}
       seeds: [0, 1, 2, 3, 4, 5]
-      n_grains: 900
-      aspect: 0.1667
-      max_time: 1000
+      resolution: 0.25

@@ -20,7 +20,8 @@ pytestmark = [pytest.mark.slow, pytest.mark.usefixtures(snakemake_installed.__na
 REDUCED = [
     "preps=[RL,AV]", "alphas=[0,30]", "seeds=[0]", "n_grains=60", "aspect=0.5", "max_time=100",
     "n_loads=3", "load_batch=2", "thetas=[0,-60]", "coarse_graining_w=2.0",
-    "alpha_c={preps: [RL], alphas: [10, 30], seeds: [0], n_grains: 60, aspect: 0.5, max_time: 100}",
+    "alpha_c={preps: [RL], alphas: [10, 30], seeds: [0], n_grains: 60, aspect: 0.5, max_time: 100,"
+    " resolution: 20, max_rounds: 2}",
 ]
 RES = "results/smoke"
 

@@ -50,25 +50,41 @@ if SCALE not in config["scales"]:
     )
 
 
-P = settings.merge(
-    config["scales"][SCALE],
-    {k: v for k, v in config.items() if k not in ("scale", "scales")},
-)
+_top = {k: v for k, v in config.items() if k not in ("scale", "scales")}
+try:
+    _scale = settings.angles_choice(config["scales"][SCALE], _top, f"scales.{SCALE}")
+except ValueError as exc:
+    raise WorkflowError(f"config: {exc}") from None
+P = settings.merge(_scale, _top)
 _resolved = {"scale": SCALE, "scales": {SCALE: P}}
 validate(_resolved, "../schemas/config.schema.yaml")
 P = _resolved["scales"][SCALE]
 
 
 PREPS = list(P["preps"])
-try:
-    ALPHAS = design.alphas_by_prep(P["alphas"], PREPS)
-except ValueError as exc:
-    raise WorkflowError(f"config: {exc}") from None
 SEEDS = [str(s) for s in P["seeds"]]
 SCAN = P["alpha_c"]
+for _key in ("n_grains", "aspect", "max_time"):  # the scan's layers: the study's by default
+    if SCAN[_key] is None:
+        SCAN[_key] = P[_key]
 SCAN_PREPS = list(SCAN["preps"])
-SCAN_ALPHAS = [afmt(a) for a in SCAN["alphas"]]
 SCAN_SEEDS = [str(s) for s in SCAN["seeds"]]
+# The study's angles: absolute (ALPHAS) or fractions of each preparation's alpha_c
+# (FRACTIONS; the angles then come from the scan's checkpoints, study_alphas()).
+try:
+    SCAN_ALPHAS = design.alphas_by_prep(SCAN["alphas"], SCAN_PREPS)
+    FRACTIONS = None
+    if P["alpha_fractions"] is not None:
+        FRACTIONS = design.check_fractions(P["alpha_fractions"], PREPS)
+        _unscanned = [p for p in PREPS if p not in SCAN_PREPS]
+        if _unscanned:
+            raise ValueError(f"alpha_fractions: preparation(s) {_unscanned} are not in "
+                             f"alpha_c.preps {SCAN_PREPS}, so they have no alpha_c")
+        ALPHAS = None
+    else:
+        ALPHAS = design.alphas_by_prep(P["alphas"], PREPS)
+except ValueError as exc:
+    raise WorkflowError(f"config: {exc}") from None
 N_LOADS = int(P["n_loads"])
 BATCH_SIZE, BATCHES = design.load_batches(N_LOADS, P["load_batch"])
 
@@ -100,6 +116,7 @@ wildcard_constraints:
     alpha=r"\d+(\.\d+)?",
     seed=r"\d+",
     batch=r"\d+",
+    round=r"\d+",
 
 
 # Resources (mem_mb in MB, runtime in minutes) at the chosen scale, per rule. Its cost
@@ -110,7 +127,10 @@ wildcard_constraints:
 # Snakemake's --set-resources wins over both. The SLURM executor asks for
 # --cpus-per-task = threads (no rule sets cpus_per_task), --mem = mem_mb, --time = runtime.
 RESOURCE_MODELS = Path(workflow.basedir) / "workflow" / "resources.yaml"
-DERIVED_RESOURCES = _resources.predict(_resources.load(RESOURCE_MODELS), P)
+DERIVED_RESOURCES = _resources.predict(
+    _resources.load(RESOURCE_MODELS),
+    P if FRACTIONS is None else dict(P, alphas=FRACTIONS),  # as many angles as fractions
+)
 
 
 def resource(rule, key):
@@ -144,11 +164,54 @@ def outcomes():
     return _OUTCOMES[key]
 
 
+_SCAN_STATES = {}
+
+
+def scan_state(prep, last=None):
+    """(path, state) of round ``last`` of ``prep``'s alpha_c scan (incline alpha-c-round),
+    or, ``last`` None, of its final round, the first that proposes no angles (waits for
+    the scan's checkpoints, one per round)."""
+    import json
+
+    k = 0
+    while True:
+        path = checkpoints.alpha_c_round.get(prep=prep, round=str(k)).output.state
+        key = (path, os.path.getmtime(path))
+        if key not in _SCAN_STATES:
+            with open(path) as fh:
+                _SCAN_STATES[key] = json.load(fh)
+        state = _SCAN_STATES[key]
+        if k == last or (last is None and not state["next"]):
+            return path, state
+        k += 1
+
+
+_SKIPPED = set()
+
+
+def study_alphas():
+    """{prep: [alpha wildcard, ...]}: the config's ``alphas``, or its ``alpha_fractions`` of
+    each preparation's alpha_c (waits for the scan). A preparation whose scan found no
+    alpha_c gets no angles, said once on stderr."""
+    if FRACTIONS is None:
+        return ALPHAS
+    out = {}
+    for prep in PREPS:
+        state = scan_state(prep)[1]
+        out[prep] = design.alphas_from_fractions(state["alpha_c"], FRACTIONS[prep], P["alpha_grid"])
+        if not out[prep] and prep not in _SKIPPED:
+            _SKIPPED.add(prep)
+            print(f"incline: {prep} has no alpha_c (scan status {state['status']}): its study "
+                  "layers are skipped", file=sys.stderr)
+    return out
+
+
 def layer_paths(pairs=None):
+    alphas = study_alphas()
     return [
         f"{RES}/layers/{p}/alpha{a}/seed{s}.nc"
         for p in PREPS
-        for a in ALPHAS[p]
+        for a in alphas[p]
         for s in SEEDS
         if pairs is None or (p, a) in pairs
     ]
@@ -161,17 +224,17 @@ def static_seeds(prep, alpha):
 
 def static_pairs():
     """(prep, alpha) that get profiles and a fit (waits for the layers)."""
-    return design.static_pairs(outcomes(), PREPS, ALPHAS, SEEDS)
+    return design.static_pairs(outcomes(), PREPS, study_alphas(), SEEDS)
 
 
 def snapshot_layer():
     """(prep, alpha, seed) of figure 1's layer, or None (waits for the layers)."""
-    return design.snapshot_layer(outcomes(), PREPS, ALPHAS, SEEDS)
+    return design.snapshot_layer(outcomes(), PREPS, study_alphas(), SEEDS)
 
 
 def sliding_layer():
     """(prep, alpha, seed) of figure 6d's layer, or None (waits for the layers)."""
-    return design.sliding_layer(outcomes(), PREPS, ALPHAS, SEEDS)
+    return design.sliding_layer(outcomes(), PREPS, study_alphas(), SEEDS)
 
 
 FIGURES = [

@@ -1,6 +1,7 @@
 # One layer per (prep, alpha, seed), then the table of their outcomes. That table is a
 # checkpoint: whether a layer ends static or flowing decides which layers get responses and
-# which (prep, alpha) get profiles and a fit (common.smk, static_seeds()).
+# which (prep, alpha) get profiles and a fit (common.smk, static_seeds()). With
+# alpha_fractions the layers' angles wait for the alpha_c scan (common.smk, study_alphas()).
 
 
 rule prepare:
@@ -26,7 +27,7 @@ rule prepare:
 
 checkpoint outcomes:
     input:
-        layers=layer_paths(),
+        layers=lambda wildcards: layer_paths(),
     output:
         outcomes=f"{RES}/layers/outcomes.nc",
     log:

@@ -6,7 +6,9 @@ rule collect:
     input:
         unpack(collect_inputs),
         outcomes=rules.outcomes.output.outcomes,
-        micro=[f"{RES}/micro_aggregate/{p}/alpha{a}.nc" for p in PREPS for a in ALPHAS[p]],
+        micro=lambda wildcards: [
+            f"{RES}/micro_aggregate/{p}/alpha{a}.nc" for p, al in study_alphas().items() for a in al
+        ],
         alpha_c=expand(f"{RES}/alpha_c/{{prep}}.nc", prep=SCAN_PREPS),
         direct=direct_inputs,
     output:

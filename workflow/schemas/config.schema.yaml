@@ -46,6 +46,35 @@ $defs:
               RL: {$ref: "#/$defs/angle_list"}
               AV: {$ref: "#/$defs/angle_list"}
         default: [0, 15]
+      alpha_fractions:
+        description: >
+          the study's angles as fractions of each preparation's alpha_c, in [0, 1) (checked
+          before any job, naming the entry): one list for every preparation, or a mapping
+          from preparation to its own list. Given, the alpha_c scan runs first (at the
+          study's N and aspect unless alpha_c sets them) and each angle is fraction x
+          alpha_c rounded down to a multiple of `alpha_grid`; a preparation whose scan
+          found no static layer gets no study layers (logged). Give either `alphas` or
+          `alpha_fractions` at one level; a top-level one replaces the scale's other.
+        oneOf:
+          - type: "null"
+          - {type: array, minItems: 1, items: {type: number}}
+          - type: object
+            additionalProperties: false
+            minProperties: 1
+            properties:
+              GG: {type: array, minItems: 1, items: {type: number}}
+              RL: {type: array, minItems: 1, items: {type: number}}
+              AV: {type: array, minItems: 1, items: {type: number}}
+        default: null
+      alpha_grid:
+        description: >
+          degrees; the angles made from `alpha_fractions` are rounded down to multiples of
+          it (0.25 gives wildcards such as 15.75; any multiple of 0.25, or of a power of
+          1/2, is written exactly)
+        type: number
+        exclusiveMinimum: 0
+        maximum: 5
+        default: 0.25
       seeds:
         description: seeds of the layers of each (prep, alpha), one layer per seed
         type: array
@@ -154,9 +183,13 @@ $defs:
         default: 0.01
       alpha_c:
         description: >
-          the scan of alpha near the transition: layers of each preparation at a fine grid
-          of angles and several seeds; the fraction that ends static gives alpha_c and the
-          transition width
+          the adaptive scan of alpha_c, per preparation, in rounds (docs/prepare.md,
+          "alpha_c"): round 0 runs `alphas` (the bracket: one list, or a mapping per
+          preparation) with every seed; each later round widens the bracket (by its width,
+          down to 0 and up to below 45 deg) while its lowest angle is not all static or its
+          highest not all flowing, then bisects the angles where the static fraction crosses
+          1/2 until they are `resolution` apart, at most `max_rounds` rounds. The fraction
+          that ends static gives alpha_c and the transition width
         type: object
         additionalProperties: false
         properties:
@@ -166,16 +199,51 @@ $defs:
             uniqueItems: true
             items: {type: string, enum: [GG, RL, AV]}
             default: [GG, RL, AV]
-          alphas: {$ref: "#/$defs/angle_list", default: [18, 20, 22]}
+          alphas:
+            oneOf:
+              - $ref: "#/$defs/angle_list"
+              - type: object
+                additionalProperties: false
+                minProperties: 1
+                properties:
+                  GG: {$ref: "#/$defs/angle_list"}
+                  RL: {$ref: "#/$defs/angle_list"}
+                  AV: {$ref: "#/$defs/angle_list"}
+            default: [14, 26]
           seeds:
             type: array
             minItems: 1
             uniqueItems: true
             items: {type: integer, minimum: 0}
             default: [0, 1]
-          n_grains: {type: integer, minimum: 20, default: 100}
-          aspect: {type: number, exclusiveMinimum: 0, maximum: 10, default: 0.25}
-          max_time: {type: number, exclusiveMinimum: 0, default: 150.0}
+          resolution:
+            description: degrees; bisection stops when the crossing is bracketed this closely
+            type: number
+            exclusiveMinimum: 0
+            default: 0.25
+          grid:
+            description: degrees; the scan's angles are multiples of it
+            type: number
+            exclusiveMinimum: 0
+            maximum: 5
+            default: 0.25
+          max_rounds: {type: integer, minimum: 1, maximum: 30, default: 10}
+          n_grains:
+            description: N of the scan's layers; null = the study's n_grains
+            type: [integer, "null"]
+            minimum: 20
+            default: null
+          aspect:
+            description: aspect of the scan's layers; null = the study's aspect
+            type: [number, "null"]
+            exclusiveMinimum: 0
+            maximum: 10
+            default: null
+          max_time:
+            description: max_time of the scan's layers; null = the study's max_time
+            type: [number, "null"]
+            exclusiveMinimum: 0
+            default: null
         default: {}
       figures:
         description: figure output options
@@ -225,6 +293,8 @@ properties:
   # top-level overrides of the chosen scale's parameters (no defaults here: absent = the scale's)
   preps: {$ref: "#/$defs/params/properties/preps"}
   alphas: {$ref: "#/$defs/params/properties/alphas"}
+  alpha_fractions: {$ref: "#/$defs/params/properties/alpha_fractions"}
+  alpha_grid: {$ref: "#/$defs/params/properties/alpha_grid"}
   seeds: {$ref: "#/$defs/params/properties/seeds"}
   n_grains: {$ref: "#/$defs/params/properties/n_grains"}
   aspect: {$ref: "#/$defs/params/properties/aspect"}

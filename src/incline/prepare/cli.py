@@ -30,10 +30,43 @@ def _alpha_c(args):
     from ..io import write_netcdf
     from .alpha_c import scan_from_files
     ds = scan_from_files(args.layers)
+    if args.state:  # the adaptive scan's last round: how it ended
+        import json
+        with open(args.state) as fh:
+            state = json.load(fh)
+        ds.attrs.update(scan_status=state["status"], scan_rounds=state["round"] + 1,
+                        scan_widened="; ".join(state["widened"]) or "no")
+        print(f"scan: {state['status']} after {state['round'] + 1} round(s); widened: "
+              f"{ds.attrs['scan_widened']}")
     write_netcdf(ds, args.out)
     for prep in ds.prep.values:
         print(f"{prep}: alpha_c = {float(ds.alpha_c.sel(prep=prep)):.2f} deg, "
               f"width = {float(ds.transition_width.sel(prep=prep)):.2f} deg")
+    return 0
+
+
+def _alpha_c_round(args):
+    import json
+
+    from ..io import read_netcdf
+    from .alpha_c import scan_round
+    previous = None
+    if args.previous:
+        with open(args.previous) as fh:
+            previous = json.load(fh)
+    rows = []
+    for path in args.layers:
+        ds = read_netcdf(path)
+        if ds.attrs["prep"] != args.prep:
+            raise SystemExit(f"{path}: a layer of {ds.attrs['prep']}, not {args.prep}")
+        rows.append((ds.attrs["alpha"], ds.attrs["seed"], ds.attrs["outcome"]))
+    state = scan_round(previous, rows, prep=args.prep, round_index=args.round,
+                       resolution=args.resolution, grid=args.grid, max_alpha=args.max_alpha,
+                       max_rounds=args.max_rounds)
+    with open(args.out, "w") as fh:
+        json.dump(state, fh, indent=1)
+    print(f"{args.prep} round {args.round}: {state['status']}, alpha_c = {state['alpha_c']}, "
+          f"next angles {state['next']}" + "".join(f"; widened {w}" for w in state["widened"]))
     return 0
 
 
@@ -49,4 +82,19 @@ def register(sub):
     q = sub.add_parser("alpha-c", help="static fraction vs alpha and alpha_c from layer files")
     q.add_argument("layers", nargs="+")
     q.add_argument("--out", required=True)
+    q.add_argument("--state", help="the adaptive scan's last round (incline alpha-c-round): "
+                   "its status and widenings are recorded as attributes")
     q.set_defaults(func=_alpha_c)
+    r = sub.add_parser("alpha-c-round", help="one round of the adaptive alpha_c scan: the "
+                       "outcomes so far and the next round's angles (JSON)")
+    r.add_argument("layers", nargs="*", help="this round's layers (one preparation)")
+    r.add_argument("--prep", required=True, choices=PREPS)
+    r.add_argument("--round", required=True, type=int, help="round index, from 0")
+    r.add_argument("--previous", help="the state after the round before (none for round 0)")
+    r.add_argument("--resolution", required=True, type=float,
+                   help="bisect until the crossing is bracketed this closely, degrees")
+    r.add_argument("--grid", required=True, type=float, help="angles snapped to multiples, degrees")
+    r.add_argument("--max-alpha", type=float, default=45.0, help="widen up to below this, degrees")
+    r.add_argument("--max-rounds", type=int, default=8)
+    r.add_argument("--out", required=True)
+    r.set_defaults(func=_alpha_c_round)

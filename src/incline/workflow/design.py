@@ -99,3 +99,35 @@ def collect_options(input) -> str:
             layer, micro = input[f"{name}_layer"], input[f"{name}_micro"]
             opts.append(f"--{name} {layer} {micro}")
     return " ".join(opts)
+
+
+def check_fractions(fractions, preps) -> dict[str, list[float]]:
+    """{prep: [fraction, ...]} from the config's ``alpha_fractions`` (one list for every
+    preparation, or a mapping that names every preparation); each in [0, 1), else
+    ValueError naming the key and the range."""
+    preps = list(preps)
+    if isinstance(fractions, dict):
+        lacking = [p for p in preps if p not in fractions]
+        if lacking:
+            raise ValueError(f"alpha_fractions is a mapping but gives no fractions for "
+                             f"preparation(s) {lacking}")
+        by_prep = {p: list(fractions[p]) for p in preps}
+    else:
+        by_prep = {p: list(fractions) for p in preps}
+    for p, fr in by_prep.items():
+        for i, x in enumerate(fr):
+            if not (isinstance(x, (int, float)) and 0.0 <= float(x) < 1.0):
+                key = f"alpha_fractions.{p}[{i}]" if isinstance(fractions, dict) else f"alpha_fractions[{i}]"
+                raise ValueError(f"{key} = {x!r}: a fraction of alpha_c must be in [0, 1)")
+    return by_prep
+
+
+def alphas_from_fractions(alpha_c, fractions, grid) -> list[str]:
+    """The study's angles of a preparation (alpha wildcards): ``fractions`` of ``alpha_c``
+    (degrees), each rounded down to a multiple of ``grid`` degrees (so that none reaches
+    alpha_c), duplicates dropped, sorted. No angles when alpha_c is None or NaN (no static
+    layer in the scan)."""
+    if alpha_c is None or not math.isfinite(alpha_c):
+        return []
+    out = {round(math.floor(float(x) * alpha_c / grid + 1e-9) * grid, 6) for x in fractions}
+    return [afmt(a) for a in sorted(out)]

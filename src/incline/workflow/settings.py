@@ -46,6 +46,23 @@ def merge(base, over):
     return out
 
 
+ANGLE_KEYS = ("alphas", "alpha_fractions")
+
+
+def angles_choice(scale, top, where):
+    """The scale's parameters with its choice of angles settled against the top level's:
+    ``alphas`` and ``alpha_fractions`` are two ways to give the study's angles, so one
+    given at the top level replaces the scale's other; both at one level: ValueError."""
+    for level, name in ((scale, where), (top, "the top level")):
+        if all(level.get(k) is not None for k in ANGLE_KEYS):
+            raise ValueError(f"{name} gives both alphas and alpha_fractions; give one")
+    out = dict(scale)
+    for k, other in (ANGLE_KEYS, ANGLE_KEYS[::-1]):
+        if top.get(k) is not None:
+            out.pop(other, None)
+    return out
+
+
 def check_scale_name(name):
     """Refuse a scale name that would not be a safe path component and shell word."""
     if not isinstance(name, str) or not SCALE_NAME.fullmatch(name):
