@@ -60,7 +60,7 @@ scales:
   # per alpha, the theta set of the fits.
   paper:
     preps: [GG, RL, AV]
-    alpha_fractions: [0, 0.2, 0.4, 0.6, 0.7, 0.8, 0.9, 0.95, 0.98, 0.99]
+    alpha_fractions: [0, 0.2, 0.4, 0.5, 0.6, 0.7, 0.8, 0.9, 0.95, 0.98]
     seeds: [0, 1, 2, 3, 4, 5, 6, 7, 8, 9]
     n_grains: 3600
     aspect: 0.1667
@@ -74,5 +74,6 @@ scales:
       # GG 24.5 deg, docs/prepare.md) and N = 3600 (RL, AV flow above ~15.5); bisected
       # to 0.25 deg at the study's N = 3600, aspect 1/6
       alphas: {GG: [21, 27], RL: [13, 19], AV: [13, 19]}
-      seeds: [0, 1, 2, 3, 4, 5]
+      # 4 seeds, not 6: the scan's CPU two thirds (benchmarks/paper_walltime.py, docs/cluster.md)
+      seeds: [0, 1, 2, 3]
       resolution: 0.25

@@ -150,3 +150,43 @@ class TestWorkflow:
         assert out.returncode != 0
         assert re.search(message, out.stdout + out.stderr), out.stderr[-2000:]
         assert "[0, 1)" in out.stdout + out.stderr or "no fractions" in out.stdout + out.stderr
+
+
+TINY = [
+    "preps=[RL]", "alpha_fractions=[0, 0.5]", "seeds=[0]", "n_grains=60", "aspect=0.5",
+    "max_time=100", "alpha_c={preps: [RL], alphas: [10, 30], seeds: [0], resolution: 10,"
+    " max_rounds: 3}",
+]
+
+
+@pytest.mark.slow
+@pytest.mark.usefixtures(snakemake_installed.__name__)
+def test_tiny_scan_runs_and_sets_the_study_angles(tmp_path):
+    """A real scan through Snakemake (RL, N = 60, the study's N): round 0 at 10 and 30 deg,
+    round 1 at the midpoint 20, then converged (10 deg apart); alpha_c/RL.nc records the
+    status; the study's layers are at 0 and 0.5 alpha_c rounded down to 0.25 deg."""
+    from incline.io import read_netcdf
+
+    wf = copy_workflow(tmp_path)
+    res = wf / "results/smoke"
+    snakemake(wf, "--cores", "2", "--config", *TINY, "--",
+              "results/smoke/alpha_c/RL.nc", "results/smoke/layers/outcomes.nc")
+    r0 = json.loads((res / "alpha_c/rounds/RL/round0.json").read_text())
+    assert set(r0["counts"]) == {"10", "30"}
+    last = max(res.glob("alpha_c/rounds/RL/round*.json"), key=lambda p: int(p.stem[5:]))
+    state = json.loads(last.read_text())
+    assert state["next"] == [] and state["status"] in ("converged", "no_static", "no_flowing")
+    ac = read_netcdf(res / "alpha_c/RL.nc")
+    assert ac.attrs["scan_status"] == state["status"]
+    assert ac.attrs["scan_rounds"] == state["round"] + 1
+    # every scan layer has the study's N
+    scan_layers = list(res.glob("alpha_c/layers/RL/alpha*/seed0.nc"))
+    assert len(scan_layers) == len(state["counts"])
+    for f in scan_layers:
+        assert int((read_netcdf(f)["fixed"].values == 0).sum()) == 60, f
+    expected = alphas_from_fractions(state["alpha_c"], [0, 0.5], 0.25)
+    got = sorted(p.name[5:] for p in (res / "layers/RL").glob("alpha*"))
+    assert got == sorted(expected)
+    if state["alpha_c"] is not None:
+        assert float(ac["alpha_c"].sel(prep="RL")) == pytest.approx(state["alpha_c"])
+        assert expected[0] == "0" and 0 < float(expected[1]) <= 0.5 * state["alpha_c"]
