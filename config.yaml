@@ -27,14 +27,17 @@ scales:
     thetas: [0, -60]
     coarse_graining_w: 3.0
     fit_options: {n_boot: 30}
-    # the scan at the study's N = 200, bisected to 4 deg only: a few rounds of 2 layers
-    # (the study keeps absolute angles, so that its layers need not wait for the scan)
+    # the scan at N = 100, not the study's 200 (a GG layer of 200 grains costs 33-53 s
+    # static and 125-130 s flowing at 38 deg: the smoke study would take 10 min), bisected
+    # to 6 deg only: RL and AV one round, GG two. The study keeps absolute angles, so that
+    # its layers need not wait for the scan.
     alpha_c:
       preps: [GG, RL, AV]
-      alphas: [14, 26]
+      alphas: {GG: [20, 32], RL: [14, 20], AV: [14, 20]}
       seeds: [0, 1]
-      resolution: 4
-      max_rounds: 5
+      resolution: 6
+      max_rounds: 3
+      n_grains: 100
 
   # About an hour on 2 cores: enough layers and loads for visibly converged averages.
   small:

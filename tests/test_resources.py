@@ -268,8 +268,10 @@ def wf(tmp_path_factory):
 
 
 def test_paper_dry_run_shows_derived_resources(wf):
-    jobs = dry_run_jobs(wf, "scale=paper")
-    want = R.predict(FITTED, scale_params("paper"))
+    # absolute angles: scale=paper's alpha_fractions make its layers wait for the scan
+    jobs = dry_run_jobs(wf, "scale=paper", "alphas=[0,4,8,12,14,16,18,19,20,20.5,21]")
+    want = R.predict(FITTED, scale_params("paper", alpha_fractions=None,
+                                          alphas=[0, 4, 8, 12, 14, 16, 18, 19, 20, 20.5, 21]))
     seen = set()
     for job in jobs:
         rule = job["rule"]
@@ -290,14 +292,16 @@ def test_paper_dry_run_shows_derived_resources(wf):
 
 
 def test_config_and_set_resources_override(wf):
-    jobs = dry_run_jobs(wf, "scale=paper", "resources={prepare: {runtime: 123}}",
+    jobs = dry_run_jobs(wf, "scale=paper", "alphas=[0,4,8,12,14,16,18,19,20,20.5,21]",
+                        "resources={prepare: {runtime: 123}}",
                         extra=("--set-resources", "prepare_scan:mem_mb=777"))
     want = R.predict(FITTED, scale_params("paper"))
     prep = [j for j in jobs if j["rule"] == "prepare"]
     scan = [j for j in jobs if j["rule"] == "prepare_scan"]
     sp = scale_params("paper")["alpha_c"]
     assert len(prep) == 330
-    assert len(scan) == len(sp["preps"]) * len(sp["alphas"]) * len(sp["seeds"]) == 216
+    # the scan's round 0: its bracket (2 angles per preparation) x its seeds
+    assert len(scan) == sum(len(a) for a in sp["alphas"].values()) * len(sp["seeds"]) == 24
     for j in prep:  # the runtime given, the derived memory
         assert j["resources"]["runtime"] == "123"
         assert int(j["resources"]["mem_mb"]) == want["prepare"][j["wildcards"]["prep"]]["mem_mb"]
@@ -309,7 +313,9 @@ def test_config_and_set_resources_override(wf):
 
 def test_n_grains_override_raises_the_request(wf):
     jobs = dry_run_jobs(wf, "scale=paper", "n_grains=12000", "preps=[GG]")
-    got = {int(j["resources"]["runtime"]) for j in jobs if j["rule"] == "prepare"}
+    # scale=paper's layers wait for its scan, whose layers have the study's N
+    got = {int(j["resources"]["runtime"]) for j in jobs
+           if j["rule"] == "prepare_scan" and j["wildcards"]["prep"] == "GG"}
     paper = R.predict(FITTED, scale_params("paper"))["prepare"]["GG"]["runtime"]
     big = R.predict(FITTED, scale_params("paper", n_grains=12000))["prepare"]["GG"]["runtime"]
     assert got == {big} and big > 2 * paper

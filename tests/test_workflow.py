@@ -60,11 +60,13 @@ def wf(tmp_path_factory):
 def test_smoke_dag_dry_run(wf):
     out = snakemake(wf, "-n", "--cores", "2", "--quiet", "rules")
     counts = job_counts(out.stdout + out.stderr)
-    # 3 preparations x 2 angles x 1 seed; alpha_c scan 3 x 3 angles x 2 seeds
+    # 3 preparations x 2 angles x 1 seed; the alpha_c scan's round 0: 3 x 2 angles x 2
+    # seeds (the later rounds wait for its checkpoint)
     assert counts["prepare"] == 6
     assert counts["micro"] == 6
     assert counts["micro_aggregate"] == 6
-    assert counts["prepare_scan"] == 18
+    assert counts["prepare_scan"] == 12
+    assert counts["alpha_c_round"] == 3
     assert counts["alpha_c"] == 3
     for rule in ("outcomes", "collect", "figures", "table1", "all"):
         assert counts[rule] == 1, rule

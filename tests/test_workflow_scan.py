@@ -133,7 +133,7 @@ class TestWorkflow:
     def test_smoke_dry_run_starts_with_round_zero(self, wf):
         out = snakemake(wf, "-n", "--cores", "2")
         counts = job_counts(out.stdout + out.stderr)
-        # round 0: the bracket [14, 26] x 2 seeds x 3 preparations; later rounds wait
+        # round 0: each bracket (2 angles) x 2 seeds x 3 preparations; later rounds wait
         assert counts["prepare_scan"] == 12
         assert counts["alpha_c_round"] == 3
         assert counts["alpha_c"] == 3
@@ -179,11 +179,12 @@ def test_tiny_scan_runs_and_sets_the_study_angles(tmp_path):
     ac = read_netcdf(res / "alpha_c/RL.nc")
     assert ac.attrs["scan_status"] == state["status"]
     assert ac.attrs["scan_rounds"] == state["round"] + 1
+    assert ac.attrs["scan_n_grains"] == 60 and ac.attrs["scan_aspect"] == 0.5
     # every scan layer has the study's N
     scan_layers = list(res.glob("alpha_c/layers/RL/alpha*/seed0.nc"))
     assert len(scan_layers) == len(state["counts"])
     for f in scan_layers:
-        assert int((read_netcdf(f)["fixed"].values == 0).sum()) == 60, f
+        assert read_netcdf(f).attrs["n_grains"] == 60, f
     expected = alphas_from_fractions(state["alpha_c"], [0, 0.5], 0.25)
     got = sorted(p.name[5:] for p in (res / "layers/RL").glob("alpha*"))
     assert got == sorted(expected)

@@ -28,7 +28,10 @@ def scan_round_inputs(wildcards):
 def named(input, name):
     """The named input ``name`` as words for a shell command ("" while a checkpoint it
     waits for has not run, as in a dry run)."""
-    return " ".join(input[name]) if name in input.keys() else ""
+    if name not in input.keys():
+        return ""
+    value = input[name]
+    return value if isinstance(value, str) else " ".join(value)
 
 
 def scan_inputs(wildcards):

@@ -127,10 +127,7 @@ wildcard_constraints:
 # Snakemake's --set-resources wins over both. The SLURM executor asks for
 # --cpus-per-task = threads (no rule sets cpus_per_task), --mem = mem_mb, --time = runtime.
 RESOURCE_MODELS = Path(workflow.basedir) / "workflow" / "resources.yaml"
-DERIVED_RESOURCES = _resources.predict(
-    _resources.load(RESOURCE_MODELS),
-    P if FRACTIONS is None else dict(P, alphas=FRACTIONS),  # as many angles as fractions
-)
+DERIVED_RESOURCES = _resources.predict(_resources.load(RESOURCE_MODELS), P)
 
 
 def resource(rule, key):
@@ -203,6 +200,11 @@ def study_alphas():
             _SKIPPED.add(prep)
             print(f"incline: {prep} has no alpha_c (scan status {state['status']}): its study "
                   "layers are skipped", file=sys.stderr)
+    if not any(out.values()):
+        raise WorkflowError(
+            "alpha_fractions: no preparation has an alpha_c (no static layer in any scan, "
+            f"results in {RES}/alpha_c/rounds): there is nothing to study"
+        )
     return out
 
 

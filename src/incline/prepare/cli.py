@@ -27,9 +27,12 @@ def _prepare(args):
 
 
 def _alpha_c(args):
-    from ..io import write_netcdf
+    from ..io import read_netcdf, write_netcdf
     from .alpha_c import scan_from_files
     ds = scan_from_files(args.layers)
+    first = read_netcdf(args.layers[0])  # the thickness alpha_c was measured at
+    ds.attrs.update(scan_n_grains=int(first.attrs["n_grains"]),
+                    scan_aspect=float(first.attrs["prep_aspect"]))
     if args.state:  # the adaptive scan's last round: how it ended
         import json
         with open(args.state) as fh:

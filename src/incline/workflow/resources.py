@@ -354,12 +354,16 @@ def worst_jobs(P):
     the workflow resolves them): {rule: job} or, for prepare and prepare_scan,
     {rule: {prep: job}}."""
     preps = list(P["preps"])
-    alphas = P["alphas"]
+    # as many angles as fractions of alpha_c, where the scale gives those
+    alphas = P["alphas"] if P.get("alpha_fractions") is None else P["alpha_fractions"]
     n_alphas = {p: len(alphas[p] if isinstance(alphas, dict) else alphas) for p in preps}
     n_seeds = len(P["seeds"])
     n_loads = int(P["n_loads"])
     batch = int(P.get("load_batch") or n_loads)
-    scan = P["alpha_c"]
+    scan = dict(P["alpha_c"])
+    for key in ("n_grains", "max_time"):  # the scan's layers: the study's unless given
+        if scan.get(key) is None:
+            scan[key] = P[key]
     n_pairs = sum(n_alphas.values())
     jobs = {}
     for rule, N, max_time, pp in (("prepare", P["n_grains"], P["max_time"], preps),
@@ -371,7 +375,9 @@ def worst_jobs(P):
                        "thetas": len(P["thetas"]), "method": P.get("method", "linear")}
     jobs["micro"] = {"N": P["n_grains"]}
     jobs["outcomes"] = {"files": n_seeds * n_pairs}
-    jobs["alpha_c"] = {"files": len(scan["alphas"]) * len(scan["seeds"])}
+    first = scan["alphas"]  # the scan's first bracket, then one angle per round
+    first = max(map(len, first.values())) if isinstance(first, dict) else len(first)
+    jobs["alpha_c"] = {"files": (first + int(scan.get("max_rounds", 10))) * len(scan["seeds"])}
     jobs["profiles"] = {"files": n_seeds * math.ceil(n_loads / batch)}
     jobs["micro_aggregate"] = {"files": n_seeds}
     jobs["collect"] = {"files": 3 * n_pairs + len(scan["preps"]) + 5}
