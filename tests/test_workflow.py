@@ -142,10 +142,13 @@ def test_overrides_reach_the_commands(wf):
 
 
 def test_paper_and_small_scales_resolve(wf):
-    for scale, n in (("small", 3 * 6 * 4), ("paper", (14 + 9 + 10) * 10)):
-        out = snakemake(wf, "-n", "--cores", "2", "--quiet", "rules", "--config",
-                        f"scale={scale}")
-        assert job_counts(out.stdout + out.stderr)["prepare"] == n, scale
+    out = snakemake(wf, "-n", "--cores", "2", "--quiet", "rules", "--config", "scale=small")
+    assert job_counts(out.stdout + out.stderr)["prepare"] == 3 * 6 * 4
+    # scale=paper's angles are fractions of alpha_c: its layers wait for the scan, whose
+    # round 0 is each bracket (2 angles) x 4 seeds
+    out = snakemake(wf, "-n", "--cores", "2", "--quiet", "rules", "--config", "scale=paper")
+    counts = job_counts(out.stdout + out.stderr)
+    assert "prepare" not in counts and counts["prepare_scan"] == 3 * 2 * 4
 
 
 def test_lint_is_clean(wf):

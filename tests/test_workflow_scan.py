@@ -154,8 +154,9 @@ class TestWorkflow:
 
 TINY = [
     "preps=[RL]", "alpha_fractions=[0, 0.5]", "seeds=[0]", "n_grains=60", "aspect=0.5",
+    # n_grains, aspect, max_time null: the study's (the smoke scale sets the scan's N)
     "max_time=100", "alpha_c={preps: [RL], alphas: [10, 30], seeds: [0], resolution: 10,"
-    " max_rounds: 3}",
+    " max_rounds: 3, n_grains: null, aspect: null, max_time: null}",
 ]
 
 
@@ -191,3 +192,10 @@ def test_tiny_scan_runs_and_sets_the_study_angles(tmp_path):
     if state["alpha_c"] is not None:
         assert float(ac["alpha_c"].sel(prep="RL")) == pytest.approx(state["alpha_c"])
         assert expected[0] == "0" and 0 < float(expected[1]) <= 0.5 * state["alpha_c"]
+
+
+def test_null_in_a_config_mapping_resets_a_key():
+    """`--config 'alpha_c={n_grains: null}'`: the scan's N back to the study's default."""
+    from incline.workflow.settings import typed
+
+    assert typed({"n_grains": "null", "a": ["~", "x"]}) == {"n_grains": None, "a": [None, "x"]}

@@ -4,47 +4,8 @@
 # bracket, then bisect the crossing of the static fraction through 1/2;
 # incline.prepare.alpha_c.next_angles). The first round that proposes no angles ends the
 # scan; alpha_c reads all its layers. The layers have the study's N, aspect and max_time
-# unless alpha_c sets them.
-
-
-def scan_round_inputs(wildcards):
-    """Round ``round``'s layers (round 0: the bracket, else the angles the round before
-    proposed) and the state after the round before."""
-    k = int(wildcards.round)
-    out = {}
-    if k == 0:
-        angles = SCAN_ALPHAS[wildcards.prep]
-    else:
-        out["previous"], state = scan_state(wildcards.prep, last=k - 1)
-        angles = [afmt(a) for a in state["next"]]
-    out["layers"] = [
-        f"{RES}/alpha_c/layers/{wildcards.prep}/alpha{a}/seed{s}.nc"
-        for a in angles
-        for s in SCAN_SEEDS
-    ]
-    return out
-
-
-def named(input, name):
-    """The named input ``name`` as words for a shell command ("" while a checkpoint it
-    waits for has not run, as in a dry run)."""
-    if name not in input.keys():
-        return ""
-    value = input[name]
-    return value if isinstance(value, str) else " ".join(value)
-
-
-def scan_inputs(wildcards):
-    """Every layer of the scan of ``prep`` and its final state (waits for the rounds)."""
-    path, state = scan_state(wildcards.prep)
-    return {
-        "state": path,
-        "layers": [
-            f"{RES}/alpha_c/layers/{wildcards.prep}/alpha{a}/seed{s}.nc"
-            for a in state["counts"]
-            for s in SCAN_SEEDS
-        ],
-    }
+# unless alpha_c sets them. Their input functions are in common.smk (scan_round_inputs,
+# scan_inputs).
 
 
 rule prepare_scan:
@@ -85,9 +46,7 @@ checkpoint alpha_c_round:
         runtime=resource("alpha_c", "runtime"),
     params:
         layers=lambda wildcards, input: named(input, "layers"),
-        previous=lambda wildcards, input: (
-            f"--previous {input.previous}" if "previous" in input.keys() else ""
-        ),
+        previous=lambda wildcards, input: named(input, "previous", flag="--previous"),
         options=settings.cli_options(
             {k: SCAN[k] for k in ("resolution", "grid", "max_rounds")}
         ),
@@ -114,6 +73,6 @@ rule alpha_c:
         runtime=resource("alpha_c", "runtime"),
     params:
         layers=lambda wildcards, input: named(input, "layers"),
-        state=lambda wildcards, input: named(input, "state"),
+        state=lambda wildcards, input: named(input, "state", flag="--state"),
     shell:
-        "incline alpha-c {params.layers} --state {params.state} --out {output.alpha_c} > {log} 2>&1"
+        "incline alpha-c {params.layers} {params.state} --out {output.alpha_c} > {log} 2>&1"

@@ -183,6 +183,48 @@ def scan_state(prep, last=None):
         k += 1
 
 
+def scan_round_inputs(wildcards):
+    """Round ``round``'s layers (round 0: the bracket, else the angles the round before
+    proposed) and the state after the round before."""
+    k = int(wildcards.round)
+    out = {}
+    if k == 0:
+        angles = SCAN_ALPHAS[wildcards.prep]
+    else:
+        out["previous"], state = scan_state(wildcards.prep, last=k - 1)
+        angles = [afmt(a) for a in state["next"]]
+    out["layers"] = [
+        f"{RES}/alpha_c/layers/{wildcards.prep}/alpha{a}/seed{s}.nc"
+        for a in angles
+        for s in SCAN_SEEDS
+    ]
+    return out
+
+
+def named(input, name, flag=""):
+    """The named input ``name`` as words for a shell command, after ``flag`` if given. While
+    a checkpoint it waits for has not run (a dry run), the input is that checkpoint's
+    output, unnamed: then the files as they are (no flag), so that the command still parses."""
+    if name not in input.keys():
+        return "" if flag else " ".join(input)
+    value = input[name]
+    words = value if isinstance(value, str) else " ".join(value)
+    return f"{flag} {words}" if flag else words
+
+
+def scan_inputs(wildcards):
+    """Every layer of the scan of ``prep`` and its final state (waits for the rounds)."""
+    path, state = scan_state(wildcards.prep)
+    return {
+        "state": path,
+        "layers": [
+            f"{RES}/alpha_c/layers/{wildcards.prep}/alpha{a}/seed{s}.nc"
+            for a in state["counts"]
+            for s in SCAN_SEEDS
+        ],
+    }
+
+
 _SKIPPED = set()
 
 

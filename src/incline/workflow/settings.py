@@ -18,8 +18,8 @@ SCALE_NAME = re.compile(r"[A-Za-z0-9][A-Za-z0-9_.-]*")
 
 
 def typed(value):
-    """Numbers and booleans inside lists and mappings given with --config arrive as strings
-    (Snakemake reads them with YAML's BaseLoader): read them back as YAML scalars."""
+    """Numbers, booleans and null inside lists and mappings given with --config arrive as
+    strings (Snakemake reads them with YAML's BaseLoader): read them back as YAML scalars."""
     if isinstance(value, dict):
         return {k: typed(v) for k, v in value.items()}
     if isinstance(value, list):
@@ -31,6 +31,8 @@ def typed(value):
             parsed = yaml.safe_load(value)
         except yaml.YAMLError:
             return value
+        if parsed is None and value.strip() in ("null", "~"):  # a key reset to its default
+            return None
         return parsed if isinstance(parsed, (bool, int, float)) else value
     return value
 
