@@ -101,7 +101,12 @@ BASE = {
 }
 OUTPUTS = {"out", "outdir"}   # where the output goes: every run reads its output there
 # options whose effect needs more than this module's one-layer files; tested elsewhere
-EXEMPT = {"fit": {"boot_levels"}}   # tests/test_elastic_bootstrap.py: resampling loads too
+EXEMPT = {"fit": {"boot_levels"},   # tests/test_elastic_bootstrap.py: resampling loads too
+          # the adaptive scan's round and state: tests/test_workflow_scan.py (every option of
+          # the round functions, and a real scan through Snakemake)
+          "alpha-c": {"state"},
+          "alpha-c-round": {"previous", "prep", "round", "resolution", "grid", "max_alpha",
+                            "max_rounds"}}
 
 
 

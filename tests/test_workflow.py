@@ -60,11 +60,13 @@ def wf(tmp_path_factory):
 def test_smoke_dag_dry_run(wf):
     out = snakemake(wf, "-n", "--cores", "2", "--quiet", "rules")
     counts = job_counts(out.stdout + out.stderr)
-    # 3 preparations x 2 angles x 1 seed; alpha_c scan 3 x 3 angles x 2 seeds
+    # 3 preparations x 2 angles x 1 seed; the alpha_c scan's round 0: 3 x 2 angles x 2
+    # seeds (the later rounds wait for its checkpoint)
     assert counts["prepare"] == 6
     assert counts["micro"] == 6
     assert counts["micro_aggregate"] == 6
-    assert counts["prepare_scan"] == 18
+    assert counts["prepare_scan"] == 12
+    assert counts["alpha_c_round"] == 3
     assert counts["alpha_c"] == 3
     for rule in ("outcomes", "collect", "figures", "table1", "all"):
         assert counts[rule] == 1, rule
@@ -141,10 +143,13 @@ def test_overrides_reach_the_commands(wf):
 
 
 def test_paper_and_small_scales_resolve(wf):
-    for scale, n in (("small", 3 * 6 * 4), ("paper", (14 + 9 + 10) * 10)):
-        out = snakemake(wf, "-n", "--cores", "2", "--quiet", "rules", "--config",
-                        f"scale={scale}")
-        assert job_counts(out.stdout + out.stderr)["prepare"] == n, scale
+    out = snakemake(wf, "-n", "--cores", "2", "--quiet", "rules", "--config", "scale=small")
+    assert job_counts(out.stdout + out.stderr)["prepare"] == 3 * 6 * 4
+    # scale=paper's angles are fractions of alpha_c: its layers wait for the scan, whose
+    # round 0 is each bracket (2 angles) x 4 seeds
+    out = snakemake(wf, "-n", "--cores", "2", "--quiet", "rules", "--config", "scale=paper")
+    counts = job_counts(out.stdout + out.stderr)
+    assert "prepare" not in counts and counts["prepare_scan"] == 3 * 2 * 4
 
 
 def test_lint_is_clean(wf):

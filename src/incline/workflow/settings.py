@@ -18,8 +18,8 @@ SCALE_NAME = re.compile(r"[A-Za-z0-9][A-Za-z0-9_.-]*")
 
 
 def typed(value):
-    """Numbers and booleans inside lists and mappings given with --config arrive as strings
-    (Snakemake reads them with YAML's BaseLoader): read them back as YAML scalars."""
+    """Numbers, booleans and null inside lists and mappings given with --config arrive as
+    strings (Snakemake reads them with YAML's BaseLoader): read them back as YAML scalars."""
     if isinstance(value, dict):
         return {k: typed(v) for k, v in value.items()}
     if isinstance(value, list):
@@ -31,6 +31,8 @@ def typed(value):
             parsed = yaml.safe_load(value)
         except yaml.YAMLError:
             return value
+        if parsed is None and value.strip() in ("null", "~"):  # a key reset to its default
+            return None
         return parsed if isinstance(parsed, (bool, int, float)) else value
     return value
 
@@ -43,6 +45,23 @@ def merge(base, over):
             out[k] = merge(out[k], v)
         else:
             out[k] = copy.deepcopy(v)
+    return out
+
+
+ANGLE_KEYS = ("alphas", "alpha_fractions")
+
+
+def angles_choice(scale, top, where):
+    """The scale's parameters with its choice of angles settled against the top level's:
+    ``alphas`` and ``alpha_fractions`` are two ways to give the study's angles, so one
+    given at the top level replaces the scale's other; both at one level: ValueError."""
+    for level, name in ((scale, where), (top, "the top level")):
+        if all(level.get(k) is not None for k in ANGLE_KEYS):
+            raise ValueError(f"{name} gives both alphas and alpha_fractions; give one")
+    out = dict(scale)
+    for k, other in (ANGLE_KEYS, ANGLE_KEYS[::-1]):
+        if top.get(k) is not None:
+            out.pop(other, None)
     return out
 
 
