@@ -6,7 +6,7 @@ import logging
 
 from ..io import check_output
 from ..parameters import add_option
-from .settings import PrepareConfig
+from .settings import PREPS, PrepareConfig
 
 
 def _add_options(p):
