@@ -26,10 +26,6 @@ KIND_ATTR = "kind"
 KINDS = {
     "Outcomes": "outcomes",
     "Summary": "summary",
-    "ModesAggregate": "modes_aggregate",
-    "Modes": "modes",
-    "ElasticDirectAggregate": "elastic_direct_aggregate",
-    "ElasticDirect": "elastic_direct",
     "MicroAggregate": "micro_aggregate",
     "Micro": "micro",
     "Fit": "fit",
@@ -37,6 +33,12 @@ KINDS = {
     "Response": "response",
     "AlphaC": "alpha_c",
     "Layer": "layer",
+    # kinds new with the stamp (never written without it): last, so that an older file is
+    # never taken for one of them
+    "ModesAggregate": "modes_aggregate",
+    "Modes": "modes",
+    "ElasticDirectAggregate": "elastic_direct_aggregate",
+    "ElasticDirect": "elastic_direct",
 }
 
 

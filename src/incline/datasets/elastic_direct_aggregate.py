@@ -4,5 +4,5 @@ layers of one (prep, alpha), with bootstrap errors over layers, built by
 from __future__ import annotations
 
 KIND = "ElasticDirectAggregate"
-VARIABLES = ("C", "tau", "tau_layer", "tau_stderr", "R", "T", "nu21")
-ATTRS = ()
+VARIABLES = ("tau", "tau_stderr", "R", "T", "nu21", "G_over_E1", "E2_over_E1")   # C and the per-layer values only when a layer was usable
+ATTRS = ("n_layers",)
