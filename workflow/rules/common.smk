@@ -289,7 +289,7 @@ FIGURES = [
     "fig5_micro",
     "fig6_mobilisation",
 ]
-TABLES = ["table1.csv", "table1.md", "table1.tex"]
+TABLES = ["table1.csv", "table1.md", "table1.tex", "findings.md"]
 
 
 def final_targets():

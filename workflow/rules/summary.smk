@@ -77,6 +77,7 @@ rule table1:
         csv=report(f"{FIGDIR}/table1.csv", caption="../report/table1.rst", category="5. Table 1"),
         md=f"{FIGDIR}/table1.md",
         tex=f"{FIGDIR}/table1.tex",
+        findings=f"{FIGDIR}/findings.md",
     log:
         f"{LOGS}/table1.log",
     benchmark:

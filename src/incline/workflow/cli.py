@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import argparse
 import logging
+from pathlib import Path
 
 from ..parameters import add_option
 
@@ -101,9 +102,14 @@ def _figures(args) -> int:
 def _table(args) -> int:
     from ..datasets import read
     from ..figures.table import write_table1
+    from ..figures.findings import findings_markdown
     check_outdir(args.outdir)
-    for p in write_table1(read(args.summary, "Summary"), args.outdir):
+    summary = read(args.summary, "Summary")
+    for p in write_table1(summary, args.outdir):
         print(p)
+    path = Path(args.outdir) / "findings.md"
+    path.write_text(findings_markdown(summary))
+    print(path)
     return 0
 
 
@@ -185,7 +191,8 @@ def register(sub):
     f.add_argument("--only", nargs="*", default=None, help="figure names (default: all)")
     f.set_defaults(func=_figures)
 
-    t = sub.add_parser("table", help="table 1 from summary.nc (CSV, Markdown, LaTeX)")
+    t = sub.add_parser("table", help="table 1 from summary.nc (CSV, Markdown, LaTeX) and the "
+                       "measured findings beside the paper's (findings.md)")
     t.add_argument("summary", help="summary.nc (incline collect)")
     t.add_argument("--outdir", required=True, help="folder of the table files")
     t.set_defaults(func=_table)
