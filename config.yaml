@@ -51,7 +51,9 @@ scales:
     n_loads: 12
     thetas: [0, -60, 60]
     coarse_graining_w: 4.0
-    modes: {method: full}
+    # 4800 dofs: the full spectrum with its vectors costs ~110 s a layer (a third of the
+    # study's CPU); the 200 lowest modes by shift-invert, as at the paper's scale, ~3 s
+    modes: {method: lowest, k: 200}
     alpha_c:
       preps: [GG, RL, AV]
       # the first bracket, around the measured transitions at N = 300 (RL 18.25, AV 18.2,
