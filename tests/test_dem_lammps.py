@@ -61,7 +61,7 @@ def static_layer():
     return sim
 
 
-def _lammps_forces(lmp_class, sim, tmp_path, pair):
+def _lammps_forces(lmp_class, sim, tmp_path, pair, run="run 0"):
     export.write_lammps(sim, tmp_path, pair=pair)
     lmp = lmp_class(cmdargs=["-log", "none", "-screen", "none"])
     cwd = os.getcwd()
@@ -71,7 +71,7 @@ def _lammps_forces(lmp_class, sim, tmp_path, pair):
             lmp.command(c)
         lmp.command("compute pl all pair/local force cutoff radius")
         lmp.command("compute pp all property/local patom1 patom2 cutoff radius")
-        lmp.command("run 0")
+        lmp.command(run)
         from lammps import LMP_STYLE_LOCAL, LMP_TYPE_ARRAY, LMP_TYPE_VECTOR
         fpair = np.array(lmp.numpy.extract_compute("pl", LMP_STYLE_LOCAL, LMP_TYPE_VECTOR), float)
         ids = np.array(lmp.numpy.extract_compute("pp", LMP_STYLE_LOCAL, LMP_TYPE_ARRAY), float)
@@ -80,11 +80,12 @@ def _lammps_forces(lmp_class, sim, tmp_path, pair):
         atom = lambda name: np.array(lmp.numpy.extract_atom(name))[:nloc]
         order = np.argsort(atom("id"))
         f, tq, mass = atom("f")[order], atom("torque")[order], atom("rmass")[order]
+        x = atom("x")[order]
     finally:
         os.chdir(cwd)
         lmp.close()
     ij = np.sort(ids.astype(np.int64) - 1, axis=1).reshape(-1, 2)
-    return dict(fn=fpair, ij=ij, f=f, tq=tq, mass=mass)
+    return dict(fn=fpair, ij=ij, f=f, tq=tq, mass=mass, x=x)
 
 
 def _ours(sim):
@@ -225,3 +226,72 @@ def test_exported_script_continues_the_layer_in_lammps(lmp_class, static_layer, 
     dx = np.mod(x[mob, 0] - static_layer.x[mob] + 0.5 * static_layer.L, static_layer.L) - 0.5 * static_layer.L
     assert np.max(np.hypot(dx, x[mob, 1] - static_layer.y[mob])) < 0.05
     assert np.array_equal(x[~mob, :2], np.c_[static_layer.x, static_layer.y][~mob])  # frozen base
+
+
+def test_rolling_resistance_forces_and_torques_agree_with_lammps_rolling_sds(lmp_class, static_layer,
+                                                                            tmp_path):
+    # issue 19 item 5: our rolling spring-dashpot-slider against LAMMPS's
+    # `pair granular ... rolling sds kr 0 mu_r`. LAMMPS reads no contact history, and at
+    # run 0 every spring (tangential and rolling) is zero, so the check is one step from a
+    # spring-free state with random spins: after the step both codes hold xi = v_t dt and
+    # r = R_eff (w_j - w_i) dt (the same half-step velocities, from the same forces), and
+    # the forces and torques of step 1 are compared. mu_r and the spins are such that part
+    # of the contacts are at the rolling limit (rescaled) and part below it.
+    import dataclasses
+    from incline.dem.engine import Simulation
+    mu_r = 0.05
+    base = static_layer
+    model = dataclasses.replace(base.model, rolling_friction=mu_r)
+    sim = Simulation(base.x, base.y, base.radius, base.mass, base.fixed, base.L, model,
+                     base.alpha, skin=base.skin, y_lo=base.y_lo, y_hi=base.y_hi)
+    rng = np.random.default_rng(3)
+    mob = sim.fixed == 0
+    sim.vx[mob] = rng.normal(0, 0.05, mob.sum())
+    sim.vy[mob] = rng.normal(0, 0.05, mob.sum())
+    sim.w[mob] = rng.normal(0, 1.0, mob.sum())
+    sim.set_springs([], [], [])
+    got = _lammps_forces(lmp_class, sim, tmp_path, "granular", run="run 1")
+    f, tq, x = got["f"], got["tq"], got["x"]
+    sim.run(1)
+    c = sim.contacts()
+    reff = sim.radius[c["i"]] * sim.radius[c["j"]] / (sim.radius[c["i"]] + sim.radius[c["j"]])
+    at_limit = np.abs(c["mr"]) >= mu_r * reff * c["fn"] * (1 - 1e-12)
+    assert 0.2 * at_limit.size < at_limit.sum() < 0.8 * at_limit.size   # both regimes seen
+    assert np.all(np.abs(c["mr"]) <= mu_r * reff * c["fn"] * (1 + 1e-12))
+    # the same positions after the step (same integrator, same initial forces)
+    np.testing.assert_array_equal(x[mob, :2], np.c_[sim.x, sim.y][mob])
+    ncon = np.zeros(sim.n)
+    np.add.at(ncon, c["i"], 1)
+    np.add.at(ncon, c["j"], 1)
+    scale = _grain_scale(sim, c) + np.bincount(c["i"], np.abs(c["mr"]), sim.n) \
+        + np.bincount(c["j"], np.abs(c["mr"]), sim.n)
+    tol = (ncon * _contact_tol(sim, 0.0) + 64 * EPS * scale)[mob]
+    assert np.all(np.abs(f[mob, 0] - sim.fx[mob]) <= tol)
+    assert np.all(np.abs(f[mob, 1] - sim.fy[mob]) <= tol)
+    # torques. pair granular (LAMMPS 2025.7) puts the tangential force at the lever arm
+    # R - delta/2 (the contact point between the overlapping discs), ours at R: the torque
+    # LAMMPS must give is rebuilt from our contact forces with its arms, plus our rolling
+    # moments (+mr on j, -mr on i). Without rolling resistance the rolling part is zero and
+    # the difference from sim.tq is sum(ft delta / 2), of order 1e-2 here (seen below).
+    expect = np.zeros(sim.n)
+    np.add.at(expect, c["i"], -(sim.radius[c["i"]] - 0.5 * c["delta"]) * c["ft"] - c["mr"])
+    np.add.at(expect, c["j"], -(sim.radius[c["j"]] - 0.5 * c["delta"]) * c["ft"] + c["mr"])
+    assert np.all(np.abs(tq[mob, 2] - expect[mob]) <= tol * sim.radius[mob])
+    arm = np.zeros(sim.n)
+    np.add.at(arm, c["i"], 0.5 * c["delta"] * c["ft"])
+    np.add.at(arm, c["j"], 0.5 * c["delta"] * c["ft"])
+    np.testing.assert_allclose(expect[mob] - sim.tq[mob], arm[mob], rtol=1e-9, atol=1e-15)
+    # the rolling moments are a sizeable part of the torques (the check is not vacuous)
+    roll = np.bincount(c["j"], c["mr"], sim.n) - np.bincount(c["i"], c["mr"], sim.n)
+    assert np.max(np.abs(roll[mob])) > 1e3 * np.max(tol * sim.radius[mob])
+
+
+def test_hooke_history_export_refuses_rolling_resistance(static_layer):
+    import dataclasses
+    from incline.dem.engine import Simulation
+    b = static_layer
+    sim = Simulation(b.x, b.y, b.radius, b.mass, b.fixed, b.L,
+                     dataclasses.replace(b.model, rolling_friction=0.1), b.alpha)
+    with pytest.raises(ValueError, match="rolling_friction"):
+        export.pair_commands(sim, "hooke/history")
+    assert "rolling sds 500.0 0.0 0.1 " in export.pair_commands(sim, "granular")[1]

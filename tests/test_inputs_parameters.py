@@ -28,6 +28,7 @@ SCHEMA_ENTRIES = {
     "aspect": ("aspect", PARAMS["aspect"]),
     "mu": ("mu", PARAMS["mu"]),
     "kn": ("kn", PARAMS["kn"]),
+    "rolling_friction": ("rolling_friction", PARAMS["rolling_friction"]),
     "max_time": ("max_time", PARAMS["max_time"]),
     "n_loads": ("loads", PARAMS["n_loads"]),
     "load_batch": ("batch_size", PARAMS["load_batch"]),

@@ -139,6 +139,9 @@ _TABLE = [
        lo=0.0, hi=1.0, lo_open=True),
     _p("dt_over_tc", float, C.DEFAULT_DT_OVER_TC, "time step over the binary contact duration",
        lo=0.0, hi=0.2, lo_open=True),
+    # rolling resistance (issue 19 item 5): off at 0; see docs/dem.md "Rolling resistance"
+    _p("rolling_friction", float, 0.0, "rolling friction mu_r: rolling moment limited by "
+       "mu_r R_eff f_n (0: none)", lo=0.0, hi=1.0),
     _p("force_tol", float, C.STATIC_FORCE_TOL, "static criterion: unbalanced force / weight", **_POS),
     _p("ke_tol", float, C.STATIC_KE_TOL, "static criterion: kinetic energy per grain, <m> g <d>", **_POS),
     _p("hold_time", float, C.STATIC_HOLD_TIME, "static criterion: time held, sqrt(<d>/g)", **_POS),

@@ -104,6 +104,14 @@ $defs:
         type: number
         exclusiveMinimum: 0
         default: 1000.0
+      rolling_friction:
+        description: >
+          rolling friction mu_r of the contacts (rolling moment limited by mu_r R_eff f_n,
+          docs/dem.md "Rolling resistance"); 0 = none, the paper's model
+        type: number
+        minimum: 0
+        maximum: 1
+        default: 0.0
       max_time:
         description: >
           time limit of a preparation, sqrt(<d>/g); a layer still moving then is `flowing`
@@ -314,6 +322,7 @@ properties:
   aspect: {$ref: "#/$defs/params/properties/aspect"}
   mu: {$ref: "#/$defs/params/properties/mu"}
   kn: {$ref: "#/$defs/params/properties/kn"}
+  rolling_friction: {$ref: "#/$defs/params/properties/rolling_friction"}
   max_time: {$ref: "#/$defs/params/properties/max_time"}
   prepare_options: {$ref: "#/$defs/params/properties/prepare_options"}
   n_loads: {$ref: "#/$defs/params/properties/n_loads"}

@@ -9,6 +9,10 @@ Contact law: see ``params.py``. For pair p = (i, j), i < j, branch l = r_j - r_i
 (nearest image), n = l/|l|, t = (-n_y, n_x):
     force on j:  F = f_n n + f_t t,  force on i: -F,
     torque on i and on j: -R_i f_t and -R_j f_t.
+With rolling resistance (mu_r > 0, ``params.py``), the pair's rolling moment M adds
+torque +M on j and -M on i; every kernel takes the rolling inputs (xr, pmr, kr, mu_r) but
+touches them only when mu_r > 0, so that mu_r = 0 runs exactly the operations of the
+model without rolling resistance.
 """
 from __future__ import annotations
 
@@ -208,6 +212,31 @@ def pair_eta(pi, pj, mass, fixed, eta_coef):
 
 
 @njit(inline="always", **NUMBA_OPTS)
+def _rolling_law(i, j, w, radius, fn, r, kr, mu_r, dt, update_history):
+    """Rolling spring-dashpot-slider of one pair in contact (mu_r > 0): (M, new rolling
+    displacement).
+
+    Rolling velocity v_r = R_eff (w_j - w_i), R_eff = R_i R_j / (R_i + R_j) (LAMMPS
+    ``rolling sds``: R_eff (omega_i - omega_j) x n_ij, n_ij from j to i, written on our t);
+    the displacement r (length, along t, turning with the contact) advances by v_r dt when
+    update_history; spring "force" f_r = -kr r capped at |f_r| <= mu_r fn, r rescaled to
+    -f_r / kr at the cap; moment M = R_eff f_r (torque +M on j, -M on i), <m> g <d>.
+    """
+    reff = radius[i] * radius[j] / (radius[i] + radius[j])
+    if update_history:
+        r += reff * (w[j] - w[i]) * dt
+    fr = -kr * r
+    frmax = mu_r * fn
+    if fr > frmax:
+        fr = frmax
+        r = -fr / kr
+    elif fr < -frmax:
+        fr = -frmax
+        r = -fr / kr
+    return reff * fr, r
+
+
+@njit(inline="always", **NUMBA_OPTS)
 def _pair_law(i, j, x, y, vx, vy, w, radius, s, eta_p, kn, kt, mu, dt, L, update_history,
               max_overlap_frac):
     """Contact law of one pair: (F_x, F_y on j, f_t, f_n, new spring, too deep?, touching?).
@@ -250,16 +279,17 @@ def _pair_law(i, j, x, y, vx, vy, w, radius, s, eta_p, kn, kt, mu, dt, L, update
 
 @njit(parallel=True, **NUMBA_OPTS)
 def pair_forces(x, y, vx, vy, w, radius, pi, pj, xi, eta, pfx, pfy, pft, pfn,
-                kn, kt, mu, dt, L, update_history, max_overlap_frac, bad):
-    """Contact force of every pair (force on j; see module docstring), stored per pair.
+                kn, kt, mu, dt, L, update_history, max_overlap_frac, bad, xr, pmr, kr, mu_r):
+    """Contact force of every pair (force on j; see module docstring), stored per pair;
+    with mu_r > 0 also its rolling moment pmr (torque on j) and rolling displacement xr.
 
     bad[0] receives a pair whose overlap exceeds max_overlap_frac times the smaller
     radius (-1 if none).
     """
     for p in prange(pi.shape[0]):
-        fxp, fyp, ft, fn, sp, deep, _ = _pair_law(pi[p], pj[p], x, y, vx, vy, w, radius, xi[p],
-                                                  eta[p], kn, kt, mu, dt, L, update_history,
-                                                  max_overlap_frac)
+        fxp, fyp, ft, fn, sp, deep, touch = _pair_law(pi[p], pj[p], x, y, vx, vy, w, radius,
+                                                      xi[p], eta[p], kn, kt, mu, dt, L,
+                                                      update_history, max_overlap_frac)
         if deep:
             bad[0] = p
         if update_history:
@@ -268,19 +298,31 @@ def pair_forces(x, y, vx, vy, w, radius, pi, pj, xi, eta, pfx, pfy, pft, pfn,
         pfy[p] = fyp
         pft[p] = ft
         pfn[p] = fn
+        if mu_r > 0.0:
+            if touch:
+                mr, rr = _rolling_law(pi[p], pj[p], w, radius, fn, xr[p], kr, mu_r, dt,
+                                      update_history)
+            else:
+                mr, rr = 0.0, 0.0
+            pmr[p] = mr
+            if update_history:
+                xr[p] = rr
 
 
 @njit(**NUMBA_OPTS)
 def pair_forces_scatter(x, y, vx, vy, w, radius, mass, pi, pj, xi, eta, pft, pfn, kn, kt, mu,
                         dt, L, update_history, max_overlap_frac, bad, gx, gy, extfx, extfy,
-                        fx, fy, tq):
+                        fx, fy, tq, xr, pmr, kr, mu_r):
     """One-thread fusion of pair_forces and accumulate, bit-identical to them.
 
     Pairs are sorted by (i, j), so scanning them in order adds each grain's contacts in
     order of partner index, as accumulate's CSR does; the sums start at zero and gravity
-    and external forces are added last, as there.
+    and external forces are added last, as there (rolling moments, mu_r > 0: summed apart
+    and added after the tangential torque, as there).
     """
     n = radius.shape[0]
+    rolling = mu_r > 0.0
+    rt = np.zeros(n if rolling else 0)
     for g in range(n):
         fx[g] = 0.0
         fy[g] = 0.0
@@ -304,6 +346,10 @@ def pair_forces_scatter(x, y, vx, vy, w, radius, mass, pi, pj, xi, eta, pft, pfn
                 xi[p] = 0.0
             pft[p] = 0.0
             pfn[p] = 0.0
+            if rolling:
+                pmr[p] = 0.0
+                if update_history:
+                    xr[p] = 0.0
             continue
         r = math.sqrt(r2)
         nx = dx / r
@@ -342,28 +388,46 @@ def pair_forces_scatter(x, y, vx, vy, w, radius, mass, pi, pj, xi, eta, pft, pfn
         fy[j] += fyp
         tq[i] += ft
         tq[j] += ft
+        if rolling:
+            mr, rr = _rolling_law(i, j, w, radius, fn, xr[p], kr, mu_r, dt, update_history)
+            pmr[p] = mr
+            if update_history:
+                xr[p] = rr
+            rt[i] -= mr
+            rt[j] += mr
     for g in range(n):
         fx[g] = fx[g] + mass[g] * gx + extfx[g]
         fy[g] = fy[g] + mass[g] * gy + extfy[g]
-        tq[g] = -radius[g] * tq[g]
+        if rolling:
+            tq[g] = -radius[g] * tq[g] + rt[g]
+        else:
+            tq[g] = -radius[g] * tq[g]
 
 
 @njit(parallel=True, **NUMBA_OPTS)
-def accumulate(radius, mass, ptr, pair, sign, pfx, pfy, pft, gx, gy, extfx, extfy, fx, fy, tq):
-    """Net force (contacts + gravity + external) and torque on every grain."""
+def accumulate(radius, mass, ptr, pair, sign, pfx, pfy, pft, gx, gy, extfx, extfy, fx, fy, tq,
+               pmr, mu_r):
+    """Net force (contacts + gravity + external) and torque on every grain (with mu_r > 0
+    the rolling moments: +pmr on j, -pmr on i)."""
     n = radius.shape[0]
     for g in prange(n):
         sx = 0.0
         sy = 0.0
         st = 0.0
+        sr = 0.0
         for k in range(ptr[g], ptr[g + 1]):
             p = pair[k]
             sx += sign[k] * pfx[p]
             sy += sign[k] * pfy[p]
             st += pft[p]
+            if mu_r > 0.0:
+                sr += sign[k] * pmr[p]
         fx[g] = sx + mass[g] * gx + extfx[g]
         fy[g] = sy + mass[g] * gy + extfy[g]
-        tq[g] = -radius[g] * st
+        if mu_r > 0.0:
+            tq[g] = -radius[g] * st + sr
+        else:
+            tq[g] = -radius[g] * st
 
 
 @njit(parallel=True, **NUMBA_OPTS)
@@ -455,7 +519,8 @@ def equilibrium_measures(fx, fy, tq, vx, vy, w, mass, inertia, radius, fixed, g)
 def run_kernel(nsteps, x, y, vx, vy, w, fx, fy, tq, img, radius, mass, inertia, fixed,
                extfx, extfy, xb, yb, pi, pj, xi, eta, ptr, pair, sign, pfx, pfy, pft, pfn,
                kn, kt, mu, dt, L, gx, gy, gamma, skin, y_lo, y_hi, max_overlap_frac,
-               check_every, force_tol, ke_tol, hold_checks, held, midstep, step0, serial, out):
+               check_every, force_tol, ke_tol, hold_checks, held, midstep, step0, serial, out,
+               xr, pmr, kr, mu_r):
     """Advance up to nsteps velocity-Verlet steps with the given pair list.
 
     Forces fx, fy, tq must be those of the current state on entry (they are on exit).
@@ -467,7 +532,8 @@ def run_kernel(nsteps, x, y, vx, vy, w, fx, fy, tq, img, radius, mass, inertia, 
     disables it; checks fall on global steps step0 + s + 1 that are multiples of
     check_every, so they do not depend on when lists are rebuilt), or an error code.
     out receives [fmax, tmax, ke, bad grain/pair]. serial selects the one-thread fused
-    force kernel (bit-identical to the parallel pair_forces + accumulate).
+    force kernel (bit-identical to the parallel pair_forces + accumulate). xr, pmr, kr,
+    mu_r: the rolling resistance (used only when mu_r > 0).
     """
     flags = np.zeros(3, np.int64)
     bad = -np.ones(1, np.int64)
@@ -491,16 +557,16 @@ def run_kernel(nsteps, x, y, vx, vy, w, fx, fy, tq, img, radius, mass, inertia, 
         if serial:
             pair_forces_scatter(x, y, vx, vy, w, radius, mass, pi, pj, xi, eta, pft, pfn, kn, kt,
                                 mu, dt, L, True, max_overlap_frac, bad, gx, gy, extfx, extfy,
-                                fx, fy, tq)
+                                fx, fy, tq, xr, pmr, kr, mu_r)
         else:
             pair_forces(x, y, vx, vy, w, radius, pi, pj, xi, eta, pfx, pfy, pft, pfn,
-                        kn, kt, mu, dt, L, True, max_overlap_frac, bad)
+                        kn, kt, mu, dt, L, True, max_overlap_frac, bad, xr, pmr, kr, mu_r)
         if bad[0] >= 0:
             out[3] = bad[0]
             return ERR_OVERLAP, s + 1, held
         if not serial:
             accumulate(radius, mass, ptr, pair, sign, pfx, pfy, pft, gx, gy, extfx, extfy,
-                       fx, fy, tq)
+                       fx, fy, tq, pmr, mu_r)
         final_kick(vx, vy, w, fx, fy, tq, inv_mass, inv_inertia, fixed, dt, gamma)
         if hold_checks > 0 and (step0 + s + 1) % check_every == 0:
             fm, tm, ke = equilibrium_measures(fx, fy, tq, vx, vy, w, mass, inertia, radius, fixed, g)

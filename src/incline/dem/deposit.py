@@ -45,6 +45,7 @@ class Deposit:
         self.spring_i = np.zeros(0, np.int64)
         self.spring_j = np.zeros(0, np.int64)
         self.spring_xi = np.zeros(0)
+        self.spring_xr = np.zeros(0)   # rolling displacements (zero without rolling resistance)
 
     def _allocate(self, cap):
         old = {a: getattr(self, a)[:self.n] for a in self._NAMES.values()} if self.n else {}
@@ -95,7 +96,8 @@ class Deposit:
         loc = -np.ones(self.n, np.int64)
         loc[idx] = np.arange(len(idx))
         take = inside[self.spring_i] & inside[self.spring_j]
-        sim.set_springs(loc[self.spring_i[take]], loc[self.spring_j[take]], self.spring_xi[take])
+        sim.set_springs(loc[self.spring_i[take]], loc[self.spring_j[take]], self.spring_xi[take],
+                        self.spring_xr[take])
         return sim
 
     def write_back(self, sim: Simulation, idx=None):
@@ -112,23 +114,30 @@ class Deposit:
         moved[mv] = True
         keep = ~(moved[self.spring_i] | moved[self.spring_j])
         si, sj, sx = sim.springs()
+        sr = sim.rolling_springs()
         take = movable[si] | movable[sj]
         self._set_springs(np.r_[self.spring_i[keep], idx[si[take]]],
                           np.r_[self.spring_j[keep], idx[sj[take]]],
-                          np.r_[self.spring_xi[keep], sx[take]])
+                          np.r_[self.spring_xi[keep], sx[take]],
+                          np.r_[self.spring_xr[keep], sr[take]])
 
-    def _set_springs(self, i, j, xi):
+    def _set_springs(self, i, j, xi, xr=None):
         order = np.lexsort((j, i))
         self.spring_i = np.asarray(i, np.int64)[order]
         self.spring_j = np.asarray(j, np.int64)[order]
         self.spring_xi = np.asarray(xi, np.float64)[order]
+        self.spring_xr = (np.zeros(order.size) if xr is None
+                          else np.asarray(xr, np.float64)[order])
 
     def arrays(self) -> dict:
         """Everything needed to restore the deposit (a checkpoint): per-grain arrays and
-        the springs (``spring_i``, ``spring_j``, ``spring_xi``)."""
+        the springs (``spring_i``, ``spring_j``, ``spring_xi``; ``spring_xr`` only when a
+        rolling displacement is non-zero)."""
         out = {k: getattr(self, a)[:self.n].copy() for k, a in self._NAMES.items()}
         out.update(spring_i=self.spring_i.copy(), spring_j=self.spring_j.copy(),
                    spring_xi=self.spring_xi.copy())
+        if np.any(self.spring_xr != 0.0):
+            out["spring_xr"] = self.spring_xr.copy()
         return out
 
     def restore(self, arr: dict):
@@ -139,4 +148,4 @@ class Deposit:
         for k, a in self._NAMES.items():
             getattr(self, a)[:n] = arr[k]
         self.n = n
-        self._set_springs(arr["spring_i"], arr["spring_j"], arr["spring_xi"])
+        self._set_springs(arr["spring_i"], arr["spring_j"], arr["spring_xi"], arr.get("spring_xr"))

@@ -12,7 +12,7 @@ contact damping alone is slow to kill (measured in docs/dem.md: benchmarks/relax
 
 Editing a Simulation from outside goes through its public operations (docs/dem.md):
 ``set_alpha``, ``set_external_force``, ``springs`` / ``set_springs`` (restoring tangential
-springs), ``with_grains`` / ``subset`` (adding, removing grains), ``refresh`` (after
+springs, and with rolling resistance the rolling displacements: ``rolling_springs``), ``with_grains`` / ``subset`` (adding, removing grains), ``refresh`` (after
 positions were edited in place); sub-regions of a packing: ``incline.dem.deposit``.
 
 Static criterion (:class:`StaticCriterion`): checked every ``check_every`` steps; the
@@ -124,6 +124,7 @@ class Simulation:
         self.pi = np.zeros(0, np.int64)
         self.pj = np.zeros(0, np.int64)
         self.xi = np.zeros(0)
+        self.xr = np.zeros(0)
         self._rebuild()
         self._compute_forces(update_history=False)
 
@@ -167,23 +168,47 @@ class Simulation:
         self._compute_forces(update_history=False)
 
     # ------------------------------------------------------------------ springs
-    def springs(self):
-        """The non-zero tangential springs: (i, j, xi), grain indices i < j, xi the spring
-        elongation (length, along the contact's tangent t = (-n_y, n_x)), in pair order."""
+    @property
+    def rolling(self) -> bool:
+        """True when the contact law has rolling resistance (mu_r > 0)."""
+        return self.model.rolling_friction > 0.0
+
+    def _spring_pairs(self):
         keep = self.xi != 0.0
+        if self.rolling:
+            keep |= self.xr != 0.0
+        return keep
+
+    def springs(self):
+        """The pairs with a spring: (i, j, xi), grain indices i < j, xi the tangential spring
+        elongation (length, along the contact's tangent t = (-n_y, n_x)), in pair order;
+        the pairs with a non-zero xi (with rolling resistance: or a non-zero rolling
+        displacement, see :meth:`rolling_springs`)."""
+        keep = self._spring_pairs()
         return self.pi[keep].copy(), self.pj[keep].copy(), self.xi[keep].copy()
 
-    def set_springs(self, i, j, xi):
+    def rolling_springs(self):
+        """The rolling displacements (length, along t) of the pairs of :meth:`springs`, in
+        the same order (zeros without rolling resistance)."""
+        return self.xr[self._spring_pairs()].copy()
+
+    def set_springs(self, i, j, xi, xr=None):
         """Restore tangential springs: pair (i[k], j[k]) (either order) gets elongation
-        xi[k]; every other pair gets none. Pairs beyond the neighbour cut-off (not in
-        contact) are dropped. Pair and net forces are then recomputed without advancing
-        the springs (the state's forces at the present positions and velocities)."""
+        xi[k] (and rolling displacement xr[k] if given, with rolling resistance); every other
+        pair gets none. Pairs beyond the neighbour cut-off (not in contact) are dropped.
+        Pair and net forces are then recomputed without advancing the springs (the state's
+        forces at the present positions and velocities)."""
         i = np.asarray(i, np.int64)
         j = np.asarray(j, np.int64)
         lo, hi = np.minimum(i, j), np.maximum(i, j)
         order = np.lexsort((hi, lo))
         self.xi = K.carry_history(lo[order], hi[order],
                                   np.asarray(xi, np.float64)[order], self.pi, self.pj)
+        if self.rolling and xr is not None:
+            self.xr = K.carry_history(lo[order], hi[order],
+                                      np.asarray(xr, np.float64)[order], self.pi, self.pj)
+        else:
+            self.xr = np.zeros(self.pi.shape[0])
         self._compute_forces(update_history=False)
 
     def refresh(self):
@@ -205,6 +230,10 @@ class Simulation:
         self._built_at = self.step
         ni, nj = K.build_pairs(self.x, self.y, self.radius, self.fixed, self.L, self.skin)
         self.xi = K.carry_history(self.pi, self.pj, self.xi, ni, nj)
+        if self.rolling:
+            self.xr = K.carry_history(self.pi, self.pj, self.xr, ni, nj)
+        else:
+            self.xr = np.zeros(ni.shape[0])
         self.pi, self.pj = ni, nj
         self.ptr, self.pair, self.sign = K.build_csr(self.n, ni, nj)
         self.eta = K.pair_eta(ni, nj, self.mass, self.fixed, 2.0 * self.model.zeta * math.sqrt(self.model.kn))
@@ -213,6 +242,7 @@ class Simulation:
         self.pfy = np.zeros(m)
         self.pft = np.zeros(m)
         self.pfn = np.zeros(m)
+        self.pmr = np.zeros(m)
         self.xb = self.x.copy()
         self.yb = self.y.copy()
         self.n_rebuilds = getattr(self, "n_rebuilds", -1) + 1
@@ -226,10 +256,12 @@ class Simulation:
         m = self.model
         K.pair_forces(self.x, self.y, self.vx, self.vy, self.w, self.radius, self.pi, self.pj,
                       self.xi, self.eta, self.pfx, self.pfy, self.pft, self.pfn,
-                      m.kn, m.kt, m.mu, self.dt, self.L, update_history, self.max_overlap_frac, bad)
+                      m.kn, m.kt, m.mu, self.dt, self.L, update_history, self.max_overlap_frac, bad,
+                      self.xr, self.pmr, m.kr, m.rolling_friction)
         gx, gy = self.gravity
         K.accumulate(self.radius, self.mass, self.ptr, self.pair, self.sign, self.pfx, self.pfy,
-                     self.pft, gx, gy, self.extfx, self.extfy, self.fx, self.fy, self.tq)
+                     self.pft, gx, gy, self.extfx, self.extfy, self.fx, self.fy, self.tq,
+                     self.pmr, m.rolling_friction)
         if bad[0] >= 0:
             self._raise(K.ERR_OVERLAP, bad[0])
 
@@ -294,7 +326,7 @@ class Simulation:
                 self.pfx, self.pfy, self.pft, self.pfn, m.kn, m.kt, m.mu, self.dt, self.L, gx, gy,
                 float(gamma), self.skin, self.y_lo, self.y_hi, self.max_overlap_frac,
                 check_every, ftol, ketol, hold_checks, held, midstep, self.step,
-                numba.get_num_threads() == 1, out)
+                numba.get_num_threads() == 1, out, self.xr, self.pmr, m.kr, m.rolling_friction)
             done += k
             self.step += k
             self.time = self.step * self.dt
@@ -349,9 +381,11 @@ class Simulation:
                      + 0.5 * np.sum(self.inertia[mob] * self.w[mob] ** 2))
 
     def contacts(self):
-        """Contacts now in geometric overlap: dict of arrays i, j, nx, ny, fn, ft, xi, delta.
+        """Contacts now in geometric overlap: dict of arrays i, j, nx, ny, fn, ft, xi, delta;
+        with rolling resistance also mr (rolling moment, torque on j, <m> g <d>) and xr
+        (rolling displacement, length).
 
-        fn and ft are those of the last force evaluation (the state's own forces).
+        fn and ft (and mr) are those of the last force evaluation (the state's own forces).
         """
         dx = self.x[self.pj] - self.x[self.pi]
         dx -= self.L * np.rint(dx / self.L)
@@ -359,9 +393,12 @@ class Simulation:
         r = np.hypot(dx, dy)
         rs = self.radius[self.pi] + self.radius[self.pj]
         on = r < rs
-        return dict(i=self.pi[on].copy(), j=self.pj[on].copy(), nx=dx[on] / r[on], ny=dy[on] / r[on],
-                    fn=self.pfn[on].copy(), ft=self.pft[on].copy(), xi=self.xi[on].copy(),
-                    delta=(rs - r)[on])
+        c = dict(i=self.pi[on].copy(), j=self.pj[on].copy(), nx=dx[on] / r[on], ny=dy[on] / r[on],
+                 fn=self.pfn[on].copy(), ft=self.pft[on].copy(), xi=self.xi[on].copy(),
+                 delta=(rs - r)[on])
+        if self.rolling:
+            c.update(mr=self.pmr[on].copy(), xr=self.xr[on].copy())
+        return c
 
     def unwrapped_x(self):
         return self.x + self.img * self.L
@@ -376,6 +413,9 @@ class Simulation:
         np.add.at(fx, c["i"], -Fx); np.add.at(fy, c["i"], -Fy)
         np.add.at(tq, c["j"], -self.radius[c["j"]] * c["ft"])
         np.add.at(tq, c["i"], -self.radius[c["i"]] * c["ft"])
+        if self.rolling:
+            np.add.at(tq, c["j"], c["mr"])
+            np.add.at(tq, c["i"], -c["mr"])
         return fx, fy, tq
 
     def with_grains(self, x, y, radius, mass, fixed=None):
@@ -393,7 +433,7 @@ class Simulation:
                        self.skin, self.y_lo, self.y_hi, self.max_overlap_frac)
         s.img[:self.n] = self.img
         s.time, s.step = self.time, self.step
-        s.set_springs(*self.springs())
+        s.set_springs(*self.springs(), self.rolling_springs())
         return s
 
     def subset(self, keep):
@@ -410,5 +450,5 @@ class Simulation:
         pk = keep[self.pi] & keep[self.pj]
         s.img = self.img[keep].copy()
         s.time, s.step = self.time, self.step
-        s.set_springs(idx[self.pi[pk]], idx[self.pj[pk]], self.xi[pk])
+        s.set_springs(idx[self.pi[pk]], idx[self.pj[pk]], self.xi[pk], self.xr[pk])
         return s

@@ -39,6 +39,9 @@ damping tsuji limit_damping``): Tsuji damping is -alpha(e*) sqrt(m_eff kn) v_n f
 contact, which is exactly our form; e* is chosen so that LAMMPS's polynomial alpha(e*) equals
 our 2 zeta (:func:`tsuji_input_for`); e* is a parameter, not the restitution. This one matches
 our damping for every pair; its tangential history is rotated keeping its length, as ours.
+With rolling resistance (mu_r > 0) it adds ``rolling sds kr 0 mu_r`` (our rolling law, no
+rolling dashpot; docs/dem.md "Rolling resistance"); gran/hooke/history has no rolling model
+and refuses such a state.
 """
 from __future__ import annotations
 
@@ -132,15 +135,20 @@ def _pair_meff_range(sim: Simulation):
 def pair_commands(sim: Simulation, pair: str = "hooke/history") -> list[str]:
     """The pair_style / pair_coeff lines of our contact model in LAMMPS."""
     m = sim.model
+    if pair == "hooke/history" and m.rolling_friction > 0:
+        raise ValueError(f"rolling_friction = {m.rolling_friction}: LAMMPS gran/hooke/history has "
+                         "no rolling resistance; use pair='granular'")
     if pair == "hooke/history":
         return [f"pair_style gran/hooke/history {_g(m.kn)} {_g(m.kt)} {_g(gamma_n_hooke(sim))} 0.0 "
                 f"{_g(m.mu)} 0 limit_damping",
                 "pair_coeff * *"]
     if pair == "granular":
         e_star = tsuji_input_for(2.0 * m.zeta)
+        rolling = (f"rolling sds {_g(m.kr)} 0.0 {_g(m.rolling_friction)} "
+                   if m.rolling_friction > 0 else "")
         return ["pair_style granular",
                 f"pair_coeff * * hooke {_g(m.kn)} {_g(e_star)} tangential linear_history "
-                f"{_g(m.kt)} 0.0 {_g(m.mu)} damping tsuji limit_damping"]
+                f"{_g(m.kt)} 0.0 {_g(m.mu)} damping tsuji {rolling}limit_damping"]
     raise ValueError(f"LAMMPS pair style {pair!r} unknown; allowed: {PAIR_STYLES}")
 
 
@@ -209,6 +217,9 @@ def lammps_script(sim: Simulation, data_file: str = DATA_NAME, pair: str = "hook
         f"zeta = {m.zeta:.6g}  t_c = {m.t_c:.6g}  dt = {_g(sim.dt)}  alpha = {_g(sim.alpha)} deg",
         "# Tangential springs start at zero (LAMMPS reads no contact history from a data file).",
     ]
+    if m.rolling_friction > 0:
+        head.append(f"# rolling resistance mu_r = {_g(m.rolling_friction)}, kr = {_g(m.kr)}: rolling "
+                    "springs start at zero too.")
     if pair == "hooke/history":
         zlo = m.zeta * math.sqrt(me_lo / M_EFF_REF)
         zhi = m.zeta * math.sqrt(me_hi / M_EFF_REF)

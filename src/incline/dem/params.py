@@ -21,6 +21,15 @@ tangent, which rotates with the contact) grows with the relative tangential velo
 the contact points, f_t = -kt xi, capped by |f_t| <= mu f_n; on sliding xi is rescaled
 to -f_t / kt so that the spring sits on the Coulomb cone.
 
+Rolling resistance (off by default, ``rolling_friction`` mu_r = 0): a spring-dashpot-slider
+on the relative rolling of the pair, as LAMMPS ``pair granular ... rolling sds kr 0 mu_r``
+(no rolling dashpot). Rolling velocity v_r = R_eff (w_j - w_i) with R_eff = R_i R_j /
+(R_i + R_j); a scalar rolling displacement r (length, along the tangent, history per
+contact like xi) grows by v_r dt; f_r = -kr r capped by |f_r| <= mu_r f_n (r rescaled to
+-f_r / kr at the cap); the rolling moment M = R_eff f_r acts as torque +M on j, -M on i, so
+|M| <= mu_r R_eff f_n. Rolling stiffness kr = kt (moment stiffness kr R_eff^2 per radian of
+relative rotation; see docs/dem.md "Rolling resistance").
+
 Time step: dt = dt_over_tc * t_c (default 1/50).
 """
 from __future__ import annotations
@@ -79,11 +88,21 @@ class ContactModel:
     mu: float = C.DEFAULT_MU
     restitution: float = C.DEFAULT_RESTITUTION
     dt_over_tc: float = C.DEFAULT_DT_OVER_TC
+    rolling_friction: float = 0.0
 
     def __post_init__(self):
         from ..parameters import PARAMETERS   # the ranges of every parameter, in one table
-        for name in ("kn", "kt_over_kn", "mu", "restitution", "dt_over_tc"):
+        for name in ("kn", "kt_over_kn", "mu", "restitution", "dt_over_tc", "rolling_friction"):
             PARAMETERS[name].check(getattr(self, name), f"contact model: {name}")
+        if self.rolling_friction > 0 and not self.kt_over_kn > 0:
+            from ..errors import InputError
+            raise InputError(f"contact model: rolling_friction = {self.rolling_friction} needs "
+                             f"kt_over_kn > 0 (the rolling stiffness is kt), got {self.kt_over_kn}")
+
+    @property
+    def kr(self) -> float:
+        """Rolling stiffness (force per length of rolling displacement), = kt."""
+        return self.kt
 
     @property
     def kt(self) -> float:

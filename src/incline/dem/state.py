@@ -41,12 +41,33 @@ def state_dataset(sim: Simulation, **extra_attrs) -> xr.Dataset:
     data["spring_j"] = ("spring", sj, attrs("1", "second grain of a tangential spring"))
     data["spring_xi"] = ("spring", sxi, attrs("length", "tangential spring elongation"))
     m = sim.model
+    if sim.rolling:
+        data["spring_xr"] = ("spring", sim.rolling_springs(), attrs("length", "rolling displacement"))
     a = dict(kind="incline-dem-state", L=sim.L, alpha=sim.alpha, time=sim.time, step=int(sim.step),
              kn=m.kn, kt_over_kn=m.kt_over_kn, mu=m.mu, restitution=m.restitution,
              dt_over_tc=m.dt_over_tc, skin=sim.skin, y_lo=sim.y_lo, y_hi=sim.y_hi,
              max_overlap_frac=sim.max_overlap_frac)
+    a.update(rolling_attrs(m))
     a.update(extra_attrs)
     return xr.Dataset(data, attrs=a)
+
+
+def rolling_attrs(model) -> dict:
+    """The rolling-resistance attributes of a state or Layer file: none without it (files
+    of the model without rolling resistance stay as they were), else rolling_friction
+    and the rolling stiffness kr."""
+    if not model.rolling_friction > 0:
+        return {}
+    return dict(rolling_friction=float(model.rolling_friction), kr=float(model.kr))
+
+
+def model_from_attrs(a) -> ContactModel:
+    """The ContactModel of a state or Layer file's attributes (older files: defaults)."""
+    kt_over_kn = a["kt_over_kn"] if "kt_over_kn" in a else a["kt"] / a["kn"]
+    return ContactModel(kn=a["kn"], kt_over_kn=kt_over_kn, mu=a["mu"],
+                        restitution=a.get("restitution", 0.5),
+                        dt_over_tc=a.get("dt_over_tc", 0.02),
+                        rolling_friction=float(a.get("rolling_friction", 0.0)))
 
 
 def save_state(sim: Simulation, path, config=None, **extra_attrs):
@@ -55,8 +76,7 @@ def save_state(sim: Simulation, path, config=None, **extra_attrs):
 
 def simulation_from_state(ds: xr.Dataset) -> Simulation:
     a = ds.attrs
-    model = ContactModel(kn=a["kn"], kt_over_kn=a["kt_over_kn"], mu=a["mu"],
-                         restitution=a["restitution"], dt_over_tc=a["dt_over_tc"])
+    model = model_from_attrs(a)
     v = lambda k: ds[k].values
     sim = Simulation(v("x"), v("y"), v("radius"), v("mass"), v("fixed"), a["L"], model,
                      a["alpha"], v("vx"), v("vy"), v("w"), a["skin"], a["y_lo"], a["y_hi"],
@@ -67,7 +87,8 @@ def simulation_from_state(ds: xr.Dataset) -> Simulation:
     sim.extfx[:] = v("extfx")
     sim.extfy[:] = v("extfy")
     # springs, then pair forces for contacts(); the net forces are restored next
-    sim.set_springs(v("spring_i"), v("spring_j"), v("spring_xi"))
+    sim.set_springs(v("spring_i"), v("spring_j"), v("spring_xi"),
+                    v("spring_xr") if "spring_xr" in ds else None)
     sim.fx[:] = v("fx")
     sim.fy[:] = v("fy")
     sim.tq[:] = v("tq")
@@ -92,28 +113,31 @@ def layer_dataset(sim: Simulation, *, prep: str, seed: int, outcome: str, **extr
         "xi": ("contact", c["xi"], attrs("length", "tangential spring elongation")),
         "delta": ("contact", c["delta"], attrs("length", "overlap")),
     }
+    if sim.rolling:
+        extra_vars["mr"] = ("contact", c["mr"], attrs("force*length", "rolling moment, torque on j "
+                                                      "(-mr on i), <m> g <d>"))
+        extra_vars["xr"] = ("contact", c["xr"], attrs("length", "rolling displacement"))
     return make_layer_dataset(
         sim.x, sim.y, sim.radius, sim.mass, sim.fixed, c["i"], c["j"], c["nx"], c["ny"],
         c["fn"], c["ft"], alpha=sim.alpha, mu=m.mu, kn=m.kn, kt=m.kt, L=sim.L, dt=sim.dt,
         seed=seed, prep=prep, outcome=outcome, extra_vars=extra_vars,
         restitution=m.restitution, t_c=m.t_c, zeta=m.zeta, time=sim.time, step=int(sim.step),
         skin=sim.skin, y_lo=sim.y_lo, y_hi=sim.y_hi, kt_over_kn=m.kt_over_kn,
-        dt_over_tc=m.dt_over_tc, max_overlap_frac=sim.max_overlap_frac, **extra_attrs)
+        dt_over_tc=m.dt_over_tc, max_overlap_frac=sim.max_overlap_frac, **rolling_attrs(m),
+        **extra_attrs)
 
 
 def simulation_from_layer(ds: xr.Dataset) -> Simulation:
     """Rebuild a Simulation from a Layer dataset (springs restored from ``xi``)."""
     a = ds.attrs
-    model = ContactModel(kn=a["kn"], kt_over_kn=a.get("kt_over_kn", a["kt"] / a["kn"]), mu=a["mu"],
-                         restitution=a.get("restitution", 0.5),
-                         dt_over_tc=a.get("dt_over_tc", 0.02))
+    model = model_from_attrs(a)
     v = lambda k: ds[k].values
     get = lambda k: v(k) if k in ds else None
     sim = Simulation(v("x"), v("y"), v("radius"), v("mass"), v("fixed"), a["L"], model, a["alpha"],
                      get("vx"), get("vy"), get("w"), a.get("skin", 0.25), a.get("y_lo"),
                      a.get("y_hi"), a.get("max_overlap_frac", 0.2))
     if "xi" in ds:
-        sim.set_springs(v("contact_i"), v("contact_j"), v("xi"))
+        sim.set_springs(v("contact_i"), v("contact_j"), v("xi"), get("xr"))
     if "img" in ds:
         sim.img[:] = v("img")
     sim.time = float(a.get("time", 0.0))

@@ -130,7 +130,8 @@ def stiffness_voigt_sim(ds, *, window=WINDOW, margin=MARGIN, band=None, eps=None
     lx -= L * np.rint(lx / L)
     ly = lr.y[cj] - lr.y[ci]
     st = lr.state0
-    Kl = lr.local_stiffness(np.arange(C), st.active, st.sliding, st.sign)    # (C, 6, 6)
+    Kl = lr.local_stiffness(np.arange(C), st.active, st.sliding, st.sign, st.rolling,
+                            st.rsign)    # (C, 6, 6)
     kept = (lr.dof >= 0)
     depth = ys - lr.y
     inside = kept & (depth >= w0 * h) & (depth <= w1 * h)

@@ -26,6 +26,12 @@ Definitions (docs/micro.md has the reasons):
   each contact equally among its mobile grains and sums the shares of the bulk grains.
 - P(psi), its Fourier fit and characteristic angles: bulk contacts, see
   :mod:`incline.micro.angles`.
+- Rolling resistance (a layer with ``rolling_friction`` mu_r > 0; docs/micro.md): each
+  contact has a third unknown, its rolling moment M, so ``S = (3 n_c - n_s - n_r) / (3 N)``
+  with ``n_r`` the rolling-limited contacts (rolling mobilisation ``|M| / (mu_r R_eff fn)
+  >= 1 - epsilon``: M = +-mu_r R_eff fn leaves one unknown), and ``S_bulk`` alike. The
+  friction mobilisation is unchanged; the rolling mobilisation's bulk mean and ``n_r``,
+  ``n_r_bulk`` are added (``rolling_mobilisation_mean``), and only for such layers.
 
 A flowing layer is refused (ValueError); :func:`flowing_placeholder` gives the all-NaN
 dataset of the same shape that the aggregation counts without averaging.
@@ -42,11 +48,12 @@ from ..parameters import check as check_parameter
 from ..layer import validate_layer
 from . import angles, defaults
 from .network import (Network, contact_points, coordination, mobilisation, network_from_layer,
-                      own_weight_grains, slab_packing_fraction)
+                      own_weight_grains, rolling_mobilisation, slab_packing_fraction)
 
 PARAMETERS = ("band_bottom", "band_top", "epsilon", "profile_bins", "mobilisation_bins",
               "psi_bins", "order", "own_weight_tol")
-LAYER_ATTRS = ("prep", "alpha", "seed", "mu", "kn", "kt", "L", "h", "y_surface", "y_base")
+LAYER_ATTRS = ("prep", "alpha", "seed", "mu", "kn", "kt", "L", "h", "y_surface", "y_base",
+               "rolling_friction")   # the last only in layers with rolling resistance
 
 
 def default_parameters() -> dict:
@@ -176,9 +183,24 @@ def _compute(net: Network, p) -> dict:
     res["n_s"] = int(sliding.sum())
     res["n_s_bulk"] = int((sliding & bulk_c).sum())
     N = res["n_grains"]
-    res["S"] = (2 * res["n_c"] - res["n_s"]) / (3 * N) if N else np.nan
     share = w / (mob[net.ci].astype(float) + mob[net.cj])   # bulk share of each contact
-    res["S_bulk"] = float(np.sum(share * (2.0 - sliding)) / (3 * nb)) if nb else np.nan
+    if net.rolling:     # a third unknown per contact, lost at the rolling limit
+        rmob = rolling_mobilisation(net)
+        if np.any(rmob > 1.0 + defaults.MOBILISATION_TOL):
+            raise ValueError(f"{int(np.sum(rmob > 1.0 + defaults.MOBILISATION_TOL))} contact(s) "
+                             f"exceed the rolling limit by more than {defaults.MOBILISATION_TOL}"
+                             f" (|M|/(mu_r R_eff fn) = {rmob.max():.6g}): not a static layer")
+        rlim = rmob >= 1.0 - p["epsilon"]
+        res["n_r"] = int(rlim.sum())
+        res["n_r_bulk"] = int((rlim & bulk_c).sum())
+        res["rolling_mobilisation_mean"] = (np.sum(wb * rmob[bulk_c]) / wb.sum() if mb.size
+                                            else np.nan)
+        res["S"] = (3 * res["n_c"] - res["n_s"] - res["n_r"]) / (3 * N) if N else np.nan
+        res["S_bulk"] = (float(np.sum(share * (3.0 - sliding - rlim)) / (3 * nb)) if nb
+                         else np.nan)
+    else:
+        res["S"] = (2 * res["n_c"] - res["n_s"]) / (3 * N) if N else np.nan
+        res["S_bulk"] = float(np.sum(share * (2.0 - sliding)) / (3 * nb)) if nb else np.nan
     res["sliding_t"] = tc[sliding]
     res["sliding_n"] = net.depth(yc[sliding])
     res["sliding_mobilisation"] = mobil[sliding]
@@ -265,6 +287,18 @@ VARIABLES = [
 ]
 
 
+# rolling resistance only (layers with rolling_friction > 0); S and S_bulk then count the
+# rolling moments: (3 n_c - n_s - n_r) / (3 N)
+ROLLING_VARIABLES = [
+    ("n_r", None, "1", "number of rolling-limited contacts (|M| >= (1 - epsilon) mu_r R_eff fn) "
+                       "in the layer"),
+    ("n_r_bulk", None, "1", "number of rolling-limited contacts with at least one bulk grain"),
+    ("rolling_mobilisation_mean", None, "1", "mean rolling mobilisation |M| / (mu_r R_eff fn) "
+                                             "of the bulk contacts"),
+]
+COUNTS += ("n_r", "n_r_bulk")
+
+
 def _bounds(edges):
     return np.stack([edges[:-1], edges[1:]], axis=1)
 
@@ -293,7 +327,7 @@ def _to_dataset(res: dict, p: dict, layer_attrs: dict, outcome: str) -> xr.Datas
         "trough": ("trough", np.arange(1, 3), attrs("1", "trough number (ascending psi)")),
     }
     data = {}
-    for name, dim, units, long_name in VARIABLES:
+    for name, dim, units, long_name in VARIABLES + (ROLLING_VARIABLES if "n_r" in res else []):
         value = np.asarray(res[name], np.int64 if name in COUNTS else float)
         data[name] = ((dim,) if dim else (), value, attrs(units, long_name))
     data["n_bounds"] = (("n", "nv"), _bounds(e), attrs("1", "depth bin bounds in units of h"))

@@ -45,6 +45,13 @@ class Network:
     mu: float
     y_surface: float
     h: float
+    mr: np.ndarray | None = None   # rolling moments (rolling resistance only), <m> g <d>
+    mu_r: float = 0.0              # rolling friction (0: none)
+
+    @property
+    def rolling(self) -> bool:
+        """True when the layer's contact law has rolling resistance."""
+        return self.mu_r > 0
 
     @property
     def n_grains(self) -> int:
@@ -106,10 +113,12 @@ def network_from_layer(ds: xr.Dataset) -> Network:
         ys = float(ds.attrs["y_surface"])
     else:
         ys, _ = surface_and_base(x, y, r, fixed, L)
+    mu_r = float(ds.attrs.get("rolling_friction", 0.0))
+    rolling = dict(mr=ds["mr"].values.astype(float)[keep], mu_r=mu_r) if mu_r > 0 else {}
     return Network(x=x, y=y, radius=r, mass=m, fixed=fixed, ci=ci[keep], cj=cj[keep],
                    nx=nx[keep], ny=ny[keep], fn=fn[keep], ft=ft[keep],
                    index=np.flatnonzero(keep), L=L, alpha=float(ds.attrs["alpha"]),
-                   mu=float(ds.attrs["mu"]), y_surface=ys, h=float(ds.attrs["h"]))
+                   mu=float(ds.attrs["mu"]), y_surface=ys, h=float(ds.attrs["h"]), **rolling)
 
 
 def branch_vectors(x, y, ci, cj, L):
@@ -141,6 +150,16 @@ def coordination(net: Network, keep=None) -> np.ndarray:
 def mobilisation(net: Network) -> np.ndarray:
     """|ft| / (mu fn) of each network contact (:func:`incline.contact_law.mobilisation`)."""
     return contact_law.mobilisation(net.fn, net.ft, net.mu)
+
+
+def rolling_law(net: Network):
+    """The :class:`incline.contact_law.Rolling` of the network contacts (rolling resistance)."""
+    return contact_law.Rolling(net.mu_r, 1.0, net.radius[net.ci], net.radius[net.cj], net.mr)
+
+
+def rolling_mobilisation(net: Network) -> np.ndarray:
+    """|M| / (mu_r R_eff fn) of each network contact (rolling resistance only)."""
+    return rolling_law(net).mobilisation(net.fn)
 
 
 def load_along_gravity(net: Network) -> np.ndarray:

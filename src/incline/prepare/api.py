@@ -19,6 +19,13 @@ from .settings import PrepareConfig
 log = logging.getLogger("incline.prepare")
 
 
+def config_dict(cfg: PrepareConfig) -> dict:
+    """The fields of ``cfg``, but rolling_friction where it is 0 (off: the attributes and the
+    config hash of a layer are those of the model without rolling resistance)."""
+    return {k: v for k, v in dataclasses.asdict(cfg).items()
+            if not (k == "rolling_friction" and v == 0)}
+
+
 def prepare_layer(cfg: PrepareConfig, checkpoint=None):
     """Run the protocol of ``cfg`` (validated first) and return the Layer dataset.
 
@@ -34,7 +41,7 @@ def prepare_layer(cfg: PrepareConfig, checkpoint=None):
     wall = _time.perf_counter() - t0
     c = sim.contacts()
     meas = layer_measures(sim.x, sim.y, sim.radius, sim.fixed, sim.L, c["i"], c["j"])
-    extra = {f"prep_{k}": v for k, v in dataclasses.asdict(cfg).items()}
+    extra = {f"prep_{k}": v for k, v in config_dict(cfg).items()}
     extra.update({f"info_{k}": float(v) for k, v in info.items()})
     extra.update(phi_bulk=meas["phi_bulk"], phi_layer=meas["phi_layer"], Z_bulk=meas["Z_bulk"],
                  sim_time=float(sim.time), wall_time=float(wall), n_grains=int(cfg.n_grains))
@@ -50,7 +57,7 @@ def prepare_layer(cfg: PrepareConfig, checkpoint=None):
 def prepare_to_file(cfg: PrepareConfig, out, config=None, stop_after=None):
     """Prepare and write the layer; resumes from ``<out>.ckpt.nc`` if a killed run left one
     (see :mod:`.checkpoint`). wall_time is an attribute, never a data variable."""
-    cfgd = dataclasses.asdict(cfg)
+    cfgd = config_dict(cfg)
     out = Path(out)
     ckpt = Checkpoint(out.with_name(out.name + ".ckpt.nc"), cfgd, stop_after=stop_after)
     ds = prepare_layer(cfg, checkpoint=ckpt)

@@ -40,6 +40,7 @@ class PrepareConfig:
     mu: float = C.DEFAULT_MU
     restitution: float = C.DEFAULT_RESTITUTION
     dt_over_tc: float = C.DEFAULT_DT_OVER_TC
+    rolling_friction: float = 0.0
     force_tol: float = C.STATIC_FORCE_TOL
     ke_tol: float = C.STATIC_KE_TOL
     hold_time: float = C.STATIC_HOLD_TIME
@@ -108,7 +109,8 @@ class PrepareConfig:
     def model(self) -> ContactModel:
         """The contact model of these settings."""
         return ContactModel(kn=self.kn, kt_over_kn=self.kt_over_kn, mu=self.mu,
-                            restitution=self.restitution, dt_over_tc=self.dt_over_tc)
+                            restitution=self.restitution, dt_over_tc=self.dt_over_tc,
+                            rolling_friction=self.rolling_friction)
 
     def grain_area(self) -> float:
         """Mean grain area pi/4 <d^2> of the size distribution, in <d>^2."""

@@ -45,6 +45,14 @@ The contacts taken to be on the cone at the start are those with mobilisation at
 ``1 - slide_tol`` (default ``LAYER_SLIDING_TOL`` of :mod:`incline.contact_law`: the DEM's
 Coulomb cap to its round-off), not the linear method's quasi-sliding ``eps``: a contact
 below the cone has an elastic reserve, which this method spends before it slides.
+
+Rolling resistance (a layer with ``rolling_friction`` > 0): each closed contact also has a
+rolling state, rolling-sticking (``dM = -k_roll (dphi_j - dphi_i)``) or at its rolling limit
+with sense ``s_r`` (``M = s_r mu_r R_eff fn``), handled as the tangential one: the pivoting
+sticks a limit contact whose trial rate goes inside (kind 5) and puts on the limit a
+sticking one at it pushed outwards (kind 6); a sticking contact reaching its limit is an
+event; opening or closing sets M = 0. The limit at the start: ``|M| >= mu_r R_eff fn (1 -
+slide_tol)``. ``n_rolled``: contacts rolling-sticking at the start that reached the limit.
 """
 from __future__ import annotations
 
@@ -54,7 +62,7 @@ import numpy as np
 import scipy.linalg as sla
 
 from ..contact_law import (LAYER_SLIDING_TOL, PATH_CONE_TOL, frame_rotation, on_cone,
-                           spring_force_rates)
+                           rolling_moment_rates, spring_force_rates)
 from .linear import U_MAX, ContactState, LinearResponse, LinearSolver
 
 log = logging.getLogger(__name__)
@@ -122,6 +130,33 @@ def _first_event(fn, ft, mu, dfn, dft, active, sliding, gap, ddelta):
     return x, kind
 
 
+def _first_rolling_violation(fn, m, lim, dfn, dm, dm_trial, active, rolling, rsign):
+    """(index, kind) of the first contact whose rolling state is inconsistent with the
+    rates, or (-1, 0): 5 a contact at its rolling limit whose trial rate goes inside, 6 a
+    rolling-sticking contact at its limit pushed outwards (``lim``: mu_r R_eff per fn)."""
+    at = active & ~rolling & (np.abs(m) >= lim * fn * (1.0 - PATH_CONE_TOL)) & (fn >= 0)
+    s = np.where(m != 0, np.sign(m), np.sign(dm))
+    for k, bad in ((5, active & rolling & (fn > 0) & (rsign * dm_trial < lim * dfn)),
+                   (6, at & (s * dm > lim * dfn))):
+        idx = np.flatnonzero(bad)
+        if idx.size:
+            yield int(idx[0]), k
+
+
+def _rolling_event(fn, m, lim, dfn, dm, active, rolling):
+    """Fraction x > 0 of the step at which each rolling-sticking contact reaches its
+    rolling limit |M| = lim fn (inf: none)."""
+    with np.errstate(divide="ignore", invalid="ignore"):
+        stick = active & ~rolling
+        g = lim * fn
+        a_up = dm - lim * dfn
+        x_up = np.where(stick & (a_up > 0), (g - m) / a_up, np.inf)
+        a_dn = -dm - lim * dfn
+        x_dn = np.where(stick & (a_dn > 0), (g + m) / a_dn, np.inf)
+        inside = np.abs(m) < g * (1.0 - PATH_CONE_TOL)
+        return np.where(inside, np.maximum(np.minimum(x_up, x_dn), 0.0), np.inf)
+
+
 class BaseSolver:
     """Solves ``K(state) u = F`` for contact states that differ from a base state on a few
     contacts, with the base's sparse LU (one per layer) and a Woodbury correction: each
@@ -131,10 +166,13 @@ class BaseSolver:
     Up to ``lr.refine`` steps of iterative refinement against the exact ``K(state)``
     follow, while the relative residual is above ``REFINE_TOL``."""
 
-    def __init__(self, lr: LinearResponse, active, sliding, sign):
+    def __init__(self, lr: LinearResponse, active, sliding, sign, rolling=None, rsign=None):
         self.lr = lr
-        self.base = (active.copy(), sliding.copy(), sign.copy())
-        self.Kb = lr.stiffness(ContactState(active, sliding, sign, None, None))
+        C = active.size
+        rolling = np.zeros(C, bool) if rolling is None else rolling
+        rsign = np.zeros(C) if rsign is None else rsign
+        self.base = (active.copy(), sliding.copy(), sign.copy(), rolling.copy(), rsign.copy())
+        self.Kb = lr.stiffness(ContactState(active, sliding, sign, None, None, rolling, rsign))
         self.lu = lr.factorize(self.Kb)
         self.cols = {}
 
@@ -151,10 +189,10 @@ class BaseSolver:
             for k, g in enumerate(new):
                 self.cols[g] = Z[:, 3 * k:3 * k + 3]
 
-    def change(self, c, active, sliding, sign):
+    def change(self, c, active, sliding, sign, rolling=None, rsign=None):
         """The low-rank change (dofs, U, V, Zu) of contact c in the given state, or None."""
         lr = self.lr
-        dK = (lr.local_stiffness(np.array([c]), active, sliding, sign)[0]
+        dK = (lr.local_stiffness(np.array([c]), active, sliding, sign, rolling, rsign)[0]
               - lr.local_stiffness(np.array([c]), *self.base)[0])
         loc = lr._loc[c]
         ok = loc >= 0
@@ -212,6 +250,17 @@ def initial_state(lr: LinearResponse, slide_tol=LAYER_SLIDING_TOL):
     return active, sliding, np.where(sliding, np.sign(lr.ft), 0.0)
 
 
+def initial_rolling(lr: LinearResponse, slide_tol=LAYER_SLIDING_TOL):
+    """(rolling, rsign) at the start of a path: the closed contacts with ``fn > 0`` at their
+    rolling limit to ``slide_tol``, in the sense of their moment (none without rolling
+    resistance)."""
+    C = lr.ci.size
+    if lr.roll is None:
+        return np.zeros(C, bool), np.zeros(C)
+    rolling = (np.arange(C) < lr.n_static) & (lr.fn > 0) & lr.roll.at_limit(lr.fn, slide_tol)
+    return rolling, np.where(rolling, np.sign(lr.roll.mr), 0.0)
+
+
 def path_response(lr: LinearResponse, F, *, slide_tol=LAYER_SLIDING_TOL, max_events=MAX_EVENTS,
                   max_pivots=MAX_PIVOTS, solver: "BaseSolver | None" = None):
     """Follow the response to the force ``F`` (ndof,) applied from 0 to 1 (module
@@ -224,12 +273,20 @@ def path_response(lr: LinearResponse, F, *, slide_tol=LAYER_SLIDING_TOL, max_eve
     ``STALL_EVENTS`` events), ``lam`` (load fraction reached), ``events``, ``n_slid``
     (contacts sticking at the start that slid at some point), ``n_opened``, ``n_closed``,
     ``n_sliding_end``, ``unresolved`` (states left inconsistent after ``max_pivots``),
-    ``u_max`` (largest displacement of a grain, <d>)."""
+    ``u_max`` (largest displacement of a grain, <d>), ``n_rolled`` (rolling resistance:
+    contacts rolling-sticking at the start that reached their rolling limit), and with
+    rolling resistance the changes' ``dmr``."""
     C = lr.ci.size
     mu = lr.mu
     active, sliding, sign = initial_state(lr, slide_tol)
+    rolling, rsign = initial_rolling(lr, slide_tol)
+    ro = lr.roll
     if solver is None:
-        solver = BaseSolver(lr, active, sliding, sign)
+        solver = BaseSolver(lr, active, sliding, sign, rolling, rsign)
+    m = None if ro is None else np.where(rolling, rsign * ro.m_coef * lr.fn, ro.mr)
+    acc_m = np.zeros(C)
+    rolled = np.zeros(C, bool)
+    was_rstick = ~rolling
     fn = lr.fn.copy()
     ft = np.where(sliding, sign * mu * fn, lr.ft)      # on the cone exactly
     gap = lr.overlap0.copy()          # overlap of open pairs (< 0: apart)
@@ -244,7 +301,7 @@ def path_response(lr: LinearResponse, F, *, slide_tol=LAYER_SLIDING_TOL, max_eve
     status = 1
 
     def update(c):
-        changes[c] = solver.change(c, active, sliding, sign)
+        changes[c] = solver.change(c, active, sliding, sign, rolling, rsign)
 
     def change_to(kind, c, dft):
         """Contact c slides on the cone (kind 1, in the sense of ft, or of its rate at the
@@ -254,10 +311,17 @@ def path_response(lr: LinearResponse, F, *, slide_tol=LAYER_SLIDING_TOL, max_eve
             sign[c] = np.sign(ft[c]) if ft[c] != 0 else np.sign(dft[c])
             ft[c] = sign[c] * mu * fn[c]
             slid[c] |= was_stick[c]
+        elif kind == 4:     # reaches its rolling limit, in the sense of M (or of its rate)
+            rolling[c] = True
+            rsign[c] = np.sign(m[c]) if m[c] != 0 else np.sign(dm[c])
+            m[c] = rsign[c] * ro.m_coef[c] * fn[c]
+            rolled[c] |= was_rstick[c]
         else:
             active[c] = kind == 3; sliding[c] = False; sign[c] = 0.0
             fn[c] = 0.0; ft[c] = 0.0; gap[c] = 0.0
             (opened if kind == 2 else closed)[c] = True
+            if ro is not None:
+                rolling[c] = False; rsign[c] = 0.0; m[c] = 0.0
         update(c)
 
     while events < max_events:
@@ -271,11 +335,23 @@ def path_response(lr: LinearResponse, F, *, slide_tol=LAYER_SLIDING_TOL, max_eve
             dfn, dft, dft_trial, ddelta, dbeta = _rates(lr, u, active, sliding, sign)
             c, why = _first_violation(fn, ft, mu, dfn, dft, dft_trial, ddelta, active, sliding,
                                       sign, gap)
+            if ro is not None:
+                dm, dm_trial = rolling_moment_rates(lr._rotation(u[None, :])[0], dfn, ro,
+                                                    active, rolling, rsign)
+                for c5, why5 in _first_rolling_violation(fn, m, ro.m_coef, dfn, dm, dm_trial,
+                                                         active, rolling, rsign):
+                    if c < 0 or c5 < c:
+                        c, why = c5, why5
             if c < 0:
                 break
             if why == 1:                            # slides inward: sticks
                 sliding[c] = False; sign[c] = 0.0
                 update(c)
+            elif why == 5:                          # rolls inward: rolling sticks
+                rolling[c] = False; rsign[c] = 0.0
+                update(c)
+            elif why == 6:                          # pushed beyond its rolling limit
+                change_to(4, c, dft)
             else:                                   # 2 slides, 3 opens, 4 closes
                 change_to(why - 1, c, dft)
         else:
@@ -284,10 +360,18 @@ def path_response(lr: LinearResponse, F, *, slide_tol=LAYER_SLIDING_TOL, max_eve
             status = 2
             break
         x, kind = _first_event(fn, ft, mu, dfn, dft, active, sliding, gap, ddelta)
+        if ro is not None:
+            x_r = _rolling_event(fn, m, ro.m_coef, dfn, dm, active, rolling)
+            better = x_r < x
+            x[better] = x_r[better]
+            kind[better] = 4
         c = int(np.argmin(x))
         step = min(float(x[c]), 1.0 - lam)
         fn = fn + step * dfn
         ft = ft + step * dft
+        if ro is not None:
+            m = m + step * dm
+            acc_m += step * dm
         gap = np.where(active, 0.0, gap + step * ddelta)
         acc_fn += step * dfn; acc_ft += step * dft; acc_beta += step * dbeta
         acc_u += step * u
@@ -306,7 +390,9 @@ def path_response(lr: LinearResponse, F, *, slide_tol=LAYER_SLIDING_TOL, max_eve
             break
     out = {"dfn": acc_fn - lr.ft * acc_beta, "dft": acc_ft + lr.fn * acc_beta,
            "dfn_spring": acc_fn, "dft_spring": acc_ft}
-    info = {"status": status, "lam": lam, "events": events,
+    if ro is not None:
+        out["dmr"] = acc_m
+    info = {"status": status, "lam": lam, "events": events, "n_rolled": int(rolled.sum()),
             "n_slid": int(slid.sum()), "n_opened": int(opened.sum()),
             "n_closed": int(closed.sum()), "n_sliding_end": int((active & sliding).sum()),
             "unresolved": unresolved,
@@ -323,12 +409,13 @@ def path_loads(lr: LinearResponse, grains, thetas, F0):
     F = lr.load_vectors(grains, thetas, F0)
     G, T = np.size(grains), np.size(thetas)
     C = lr.ci.size
-    ch = {k: np.empty((G * T, C)) for k in ("dfn", "dft", "dfn_spring", "dft_spring")}
+    ch = {k: np.empty((G * T, C)) for k in lr.change_keys()}
     res = np.zeros(G * T)
     keys = ("status", "events", "n_slid", "n_opened", "n_closed", "n_sliding_end", "unresolved")
+    keys += ("n_rolled",) if lr.roll is not None else ()
     info = {k: np.empty(G * T, np.int64) for k in keys}
     info["lam"] = np.empty(G * T); info["u_max"] = np.empty(G * T)
-    solver = BaseSolver(lr, *initial_state(lr))
+    solver = BaseSolver(lr, *initial_state(lr), *initial_rolling(lr))
     for k in range(G * T):
         c1, i1 = path_response(lr, F[:, k], solver=solver)
         for key in ch:
@@ -350,7 +437,10 @@ class IncrementalSolver(LinearSolver):
         return path_loads(self.lr, load_grains, thetas, F0)
 
     def diagnostics(self, ch, it) -> dict:
-        return {
+        out = {} if "n_rolled" not in it else {
+            "n_rolled": ("contacts below their rolling limit before that reached it on the "
+                         "path", "1", it["n_rolled"])}
+        return out | {
             "n_sliding": ("contacts treated as sliding (incremental: at the end)", "1",
                           it["n_sliding_end"]),
             "path_status": ("0: the path reached F0; 1: out of events; 2: no quasi-static "

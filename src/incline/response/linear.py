@@ -31,6 +31,13 @@ translations and ``kn R^2`` on rotations and ``reg = REGULARISATION`` by default
 by ``refine`` steps of iterative refinement against the unregularised K; the relative
 residual ``|K u - F| / |F|`` is reported per right-hand side: of the order of the
 round-off for a load the network carries, of order 1 for one that excites a mechanism.
+
+Rolling resistance (a layer with ``rolling_friction`` > 0): each closed contact adds the
+rotational stiffness of its rolling spring between the two grains' rotations, or, at its
+rolling limit (``|M| >= mu_r R_eff fn (1 - eps)``, "sliding in rolling", the same eps),
+``dM = sign(M) mu_r R_eff dfn`` (:class:`incline.contact_law.Rolling`); the Coulomb
+active-set classifies the rolling state from the trial moments as it does the tangential
+one. The changes then also hold ``dmr``, the change of each contact's rolling moment.
 """
 from __future__ import annotations
 
@@ -41,9 +48,9 @@ import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
 from ..config import QUASI_SLIDING_EPS
-from ..contact_law import (TRIAL_SLIP_TOL, beyond_cone, contact_stiffness, force_vector_change,
-                           frame_rotation, kinematic_vectors, mobilisation, on_cone,
-                           spring_force_rates)
+from ..contact_law import (TRIAL_SLIP_TOL, Rolling, beyond_cone, contact_stiffness,
+                           force_vector_change, frame_rotation, kinematic_vectors, mobilisation,
+                           on_cone, rolling_moment_rates, rolling_vector, spring_force_rates)
 from .coarse import Contacts, force_vectors, tn_components
 from .loads import load_path_grains
 from .solver import Block, ForceChanges, ResponseOptions
@@ -84,6 +91,7 @@ class LinearResponse:
         self.reg = float(reg); self.refine = int(refine); self.eps = float(eps)
         N = self.x.size
         self.n_static = self.ci.size
+        self.roll = Rolling.of_layer(ds, self.ci, self.cj, self.R)   # None: no rolling resistance
         keep = load_path_grains(self.fixed, self.ci, self.cj)
         self.overlap0 = np.zeros(self.n_static)
         if near_gap > 0:
@@ -99,6 +107,12 @@ class LinearResponse:
         self.sliding = np.where(closed, on_cone(self.fn, self.ft, self.mu, self.eps),
                                 self.ft != 0)
         self.sign = np.sign(self.ft)
+        C = self.ci.size
+        if self.roll is None:
+            self.rolling, self.rsign = np.zeros(C, bool), np.zeros(C)
+        else:   # at the rolling limit (to eps): "sliding in rolling"
+            self.rolling = closed & self.roll.at_limit(self.fn, self.eps)
+            self.rsign = np.sign(self.roll.mr)
         self.n_removed = int((~self.fixed & ~keep).sum())
         self.dof = np.full(N, -1, np.int64)
         self.dof[keep] = 3 * np.arange(keep.sum())
@@ -134,6 +148,8 @@ class LinearResponse:
         self.nx = np.concatenate([self.nx, lx / d]); self.ny = np.concatenate([self.ny, ly / d])
         z = np.zeros(i.size)
         self.fn = np.concatenate([self.fn, z]); self.ft = np.concatenate([self.ft, z])
+        if self.roll is not None:
+            self.roll = self.roll.extend(self.R[i], self.R[j])
         self.overlap0 = np.concatenate([self.overlap0, -gap])
 
     # ---------------------------------------------------------------- assembly
@@ -153,19 +169,26 @@ class LinearResponse:
         self.K = self.stiffness(self.state0)
         self.lu = self.factorize(self.K)
 
-    def local_stiffness(self, idx, active, sliding, sign):
+    def local_stiffness(self, idx, active, sliding, sign, rolling=None, rsign=None):
         """6x6 stiffness blocks (len(idx), 6, 6) of contacts ``idx`` in the given states
         (:func:`incline.contact_law.contact_stiffness`; zero for an open contact), over
-        ``(u_i, phi_i, u_j, phi_j)``."""
+        ``(u_i, phi_i, u_j, phi_j)``; ``rolling``, ``rsign``: the rolling states (with
+        rolling resistance; default: none at the limit)."""
         a_n, a_t, a_xi = self._a
+        terms = None
+        if self.roll is not None:
+            rolling = np.zeros(active.size, bool) if rolling is None else rolling
+            rsign = np.zeros(active.size) if rsign is None else rsign
+            terms = (self.roll.k_roll[idx], self.roll.m_coef[idx], rolling[idx], rsign[idx])
         return contact_stiffness(a_n[idx], a_t[idx], a_xi[idx], self.fn[idx], self.ft[idx],
                                  self.ell[idx], self.kn, self.kt, self.mu, active[idx],
-                                 sliding[idx], sign[idx])
+                                 sliding[idx], sign[idx], terms)
 
     def stiffness(self, state: "ContactState"):
         """Sparse K (CSC, reduced dofs) for a contact state (module docstring)."""
         on = np.flatnonzero(state.active)
-        Kl = self.local_stiffness(on, state.active, state.sliding, state.sign)
+        Kl = self.local_stiffness(on, state.active, state.sliding, state.sign, state.rolling,
+                                  state.rsign)
         loc = self._loc[on]
         rows = np.broadcast_to(loc[:, :, None], Kl.shape).ravel()
         cols = np.broadcast_to(loc[:, None, :], Kl.shape).ravel()
@@ -181,6 +204,8 @@ class LinearResponse:
         contacts release their force; newly sliding ones drop onto the cone)."""
         a_n, _, a_xi = self._a
         q = a_n * state.dfn_c[:, None] + a_xi * state.dft_c[:, None]
+        if self.roll is not None:
+            q = q + rolling_vector(q.shape[0]) * state.dm_c[:, None]
         out = np.zeros(self.ndof)
         ok = self._loc >= 0
         np.add.at(out, self._loc[ok], q[ok])
@@ -236,7 +261,21 @@ class LinearResponse:
         dfn_v, dft_v = force_vector_change(self.fn, self.ft, dfn_s, dft_s,
                                            frame_rotation(ut, self.ell, st.active))
         out = {"dfn": dfn_v, "dft": dft_v, "dfn_spring": dfn_s, "dft_spring": dft_s}
+        if self.roll is not None:
+            dm, _ = rolling_moment_rates(self._rotation(U), dfn, self.roll, st.active,
+                                         st.rolling, st.rsign)
+            out["dmr"] = dm + st.dm_c
         return {k: v[0] for k, v in out.items()} if one else out
+
+    def _rotation(self, U):
+        """``a_r.q = phi_j - phi_i`` per contact for displacement rows U (k, ndof)."""
+        q = np.where(self._loc[None] >= 0, U[:, np.maximum(self._loc, 0)], 0.0)
+        return q[:, :, 5] - q[:, :, 2]
+
+    def change_keys(self):
+        """The keys of :meth:`contact_changes`."""
+        keys = ("dfn", "dft", "dfn_spring", "dft_spring")
+        return keys + (("dmr",) if self.roll is not None else ())
 
     def _relative(self, U):
         """(a_n.q, a_t.q, a_xi.q) per contact for displacement rows U (k, ndof)."""
@@ -292,7 +331,7 @@ class LinearResponse:
                     "n_opened": np.zeros(G * T, np.int64), "n_slid": np.zeros(G * T, np.int64),
                     "n_sliding": np.full(G * T, n0)}
         else:
-            ch = {k: np.empty((G * T, C)) for k in ("dfn", "dft", "dfn_spring", "dft_spring")}
+            ch = {k: np.empty((G * T, C)) for k in self.change_keys()}
             res = np.empty(G * T)
             info = {k: np.empty(G * T, np.int64)
                     for k in ("iterations", "status", "n_opened", "n_slid", "n_sliding")}
@@ -346,11 +385,17 @@ class LinearResponse:
 
 class ContactState:
     """Which contacts are active (closed), which slide and in which sense, and the constant
-    parts ``dfn_c``, ``dft_c`` of their force changes."""
+    parts ``dfn_c``, ``dft_c`` of their force changes; with rolling resistance which are at
+    the rolling limit (``rolling``, sense ``rsign``) and the constant part ``dm_c`` of their
+    moment changes (defaults: none)."""
 
-    def __init__(self, active, sliding, sign, dfn_c, dft_c):
+    def __init__(self, active, sliding, sign, dfn_c, dft_c, rolling=None, rsign=None, dm_c=None):
         self.active, self.sliding, self.sign = active, sliding, sign
         self.dfn_c, self.dft_c = dfn_c, dft_c
+        C = active.size
+        self.rolling = np.zeros(C, bool) if rolling is None else rolling
+        self.rsign = np.zeros(C) if rsign is None else rsign
+        self.dm_c = np.zeros(C) if dm_c is None else dm_c
 
     @classmethod
     def initial(cls, lr: "LinearResponse") -> "ContactState":
@@ -359,7 +404,7 @@ class ContactState:
         C = lr.ci.size
         active = np.arange(C) < lr.n_static
         return cls(active, lr.sliding & active, np.where(active, lr.sign, 0.0), np.zeros(C),
-                   np.zeros(C))
+                   np.zeros(C), lr.rolling & active, np.where(active, lr.rsign, 0.0))
 
     @classmethod
     def from_trial(cls, lr: "LinearResponse", u) -> "ContactState":
@@ -371,12 +416,21 @@ class ContactState:
         sign = np.where(sliding, np.sign(ft_t), 0.0)
         dfn_c = np.where(active, 0.0, -lr.fn)
         dft_c = np.where(active, np.where(sliding, sign * lr.mu * lr.fn - lr.ft, 0.0), -lr.ft)
-        return cls(active, sliding, sign, dfn_c, dft_c)
+        if lr.roll is None:
+            return cls(active, sliding, sign, dfn_c, dft_c)
+        ro = lr.roll
+        m_t = ro.mr - ro.k_roll * lr._rotation(np.asarray(u, float)[None, :])[0]
+        rolling = active & (np.abs(m_t) > ro.m_coef * fn_t)
+        rsign = np.where(rolling, np.sign(m_t), 0.0)
+        dm_c = np.where(active, np.where(rolling, rsign * ro.m_coef * lr.fn - ro.mr, 0.0), -ro.mr)
+        return cls(active, sliding, sign, dfn_c, dft_c, rolling, rsign, dm_c)
 
     def same_as(self, other) -> bool:
         return (np.array_equal(self.active, other.active)
                 and np.array_equal(self.sliding, other.sliding)
-                and np.array_equal(self.sign[self.sliding], other.sign[other.sliding]))
+                and np.array_equal(self.sign[self.sliding], other.sign[other.sliding])
+                and np.array_equal(self.rolling, other.rolling)
+                and np.array_equal(self.rsign[self.rolling], other.rsign[other.rolling]))
 
 
 class LinearSolver:
@@ -443,6 +497,8 @@ class LinearSolver:
                "regularisation": float(self.options.reg), "quasi_sliding_eps": float(eps),
                "coulomb_correction": int(self.options.slip_iterations),
                "quasi_sliding_fraction": frac}
+        if lr.roll is not None:
+            out["n_rolling_limited"] = int(lr.rolling.sum())
         if frac > QUASI_SLIDING_WARN:
             log.warning(
                 "%s layer at alpha %s: %.1f %% of its contacts are within eps = %g of the "

@@ -122,7 +122,8 @@ def check_prepare_options(P, prep, n_grains, aspect, max_time=None):
             f"prepare_options: unknown option(s) {unknown}; "
             f"`incline prepare --help` lists them: {sorted(fields)}"
         )
-    extra.update(aspect=float(aspect), mu=float(P["mu"]), kn=float(P["kn"]))
+    extra.update(aspect=float(aspect), mu=float(P["mu"]), kn=float(P["kn"]),
+                 **_rolling(P))
     if max_time is not None:
         extra.update(max_time=float(max_time))
     try:
@@ -154,8 +155,16 @@ def prepare_options(P, n_grains, aspect, max_time) -> str:
     """The options of ``incline prepare`` of a resolved scale ``P`` for a layer of
     ``n_grains`` grains, ``aspect`` and ``max_time``."""
     opts = dict(P["prepare_options"])
-    opts.update(n_grains=n_grains, aspect=aspect, mu=P["mu"], kn=P["kn"], max_time=max_time)
+    opts.update(n_grains=n_grains, aspect=aspect, mu=P["mu"], kn=P["kn"], max_time=max_time,
+                **_rolling(P))
     return cli_options(opts)
+
+
+def _rolling(P) -> dict:
+    """``rolling_friction`` of a resolved scale as a prepare option, only when it is on (at 0
+    the commands, and so the study's outputs, are those of the model without it)."""
+    mu_r = float(P.get("rolling_friction", 0.0))
+    return {"rolling_friction": mu_r} if mu_r > 0 else {}
 
 
 def source_hash(*modules) -> str:
