@@ -222,3 +222,16 @@ def test_fused_and_parallel_force_kernels_agree_bit_for_bit_with_rolling():
     assert np.count_nonzero(out[0][5]) > 10
     for a, b in zip(*out):
         np.testing.assert_array_equal(a, b)
+
+
+def test_workflow_passes_rolling_friction_to_prepare_only_when_on():
+    from incline.workflow import settings
+    P = {"prepare_options": {}, "mu": 0.5, "kn": 1000.0, "rolling_friction": 0.0}
+    off = settings.prepare_options(P, 200, 0.25, 1000.0)
+    assert "rolling" not in off        # the commands (and outputs) of the model without it
+    on = settings.prepare_options(dict(P, rolling_friction=0.05), 200, 0.25, 1000.0)
+    assert "--rolling-friction 0.05" in on
+    assert on.replace(" --rolling-friction 0.05", "") == off
+    settings.check_prepare_options(dict(P, rolling_friction=0.05), "RL", 200, 0.25, 1000.0)
+    with pytest.raises(ValueError, match="rolling_friction"):
+        settings.check_prepare_options(dict(P, rolling_friction=2.0), "RL", 200, 0.25, 1000.0)

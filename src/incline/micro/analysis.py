@@ -330,6 +330,9 @@ def _to_dataset(res: dict, p: dict, layer_attrs: dict, outcome: str) -> xr.Datas
     for name, dim, units, long_name in VARIABLES + (ROLLING_VARIABLES if "n_r" in res else []):
         value = np.asarray(res[name], np.int64 if name in COUNTS else float)
         data[name] = ((dim,) if dim else (), value, attrs(units, long_name))
+    if "n_r" in res:
+        data["S"][2]["long_name"] = ("redundancy factor (3 n_c - n_s - n_r) / (3 N) of the layer "
+                                     "(rolling resistance: 3 unknowns per contact)")
     data["n_bounds"] = (("n", "nv"), _bounds(e), attrs("1", "depth bin bounds in units of h"))
     data["mobilisation_bounds"] = (("mobilisation", "nv"), _bounds(m_edges),
                                    attrs("1", "mobilisation bin bounds"))
