@@ -163,3 +163,12 @@ def test_incremental_path_is_the_ramped_dem_response_with_rolling_limits(layer):
     r = ramped.sigma.values
     rel = (np.abs(inc.sigma.values - r).max(axis=(-2, -1)) / np.abs(r[..., 0, :]).max(axis=-1))
     assert rel.max() < 0.01
+
+
+def test_layer_contract_balances_torques_with_the_rolling_moments(layer):
+    from incline.datasets.layer import grain_imbalance, validate
+    validate(layer, require_static=True)            # what every command reading it checks
+    mob = layer.fixed.values == 0
+    _, t = grain_imbalance(layer)
+    _, t0 = grain_imbalance(layer.drop_vars("mr"))
+    assert t[mob].max() < 1e-4 < t0[mob].max()     # the moments are needed for the balance

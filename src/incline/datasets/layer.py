@@ -26,7 +26,8 @@ NORMAL_TOL = 1e-6   # | |n|^2 - 1 | allowed (the DEM writes them to ~1e-15)
 
 def grain_imbalance(ds: xr.Dataset):
     """(|F| / (m g), |T| / (m g r)) of every grain: the net force of gravity and the contact
-    forces, and the net torque of the contact forces, over its weight (and radius)."""
+    forces, and the net torque of the contact forces (and rolling moments ``mr`` where the
+    layer has them), over its weight (and radius)."""
     n = ds.sizes["grain"]
     ci = ds["contact_i"].values.astype(np.int64); cj = ds["contact_j"].values.astype(np.int64)
     nx = ds["nx"].values; ny = ds["ny"].values; fn = ds["fn"].values; ft = ds["ft"].values
@@ -38,6 +39,9 @@ def grain_imbalance(ds: xr.Dataset):
     np.add.at(fx, cj, Fx); np.add.at(fy, cj, Fy)
     np.add.at(fx, ci, -Fx); np.add.at(fy, ci, -Fy)
     np.add.at(tq, cj, -r[cj] * ft); np.add.at(tq, ci, -r[ci] * ft)
+    if "mr" in ds:                    # rolling moments (rolling resistance): +mr on j, -mr on i
+        mr = ds["mr"].values
+        np.add.at(tq, cj, mr); np.add.at(tq, ci, -mr)
     return np.hypot(fx, fy) / m, np.abs(tq) / (m * r)
 
 
