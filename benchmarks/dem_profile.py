@@ -45,7 +45,7 @@ def main():
     rows.append(("pair forces + sums (fused)", cpu_per_call(lambda: K.pair_forces_scatter(
         sim.x, sim.y, sim.vx, sim.vy, sim.w, sim.radius, sim.mass, sim.pi, sim.pj, sim.xi, sim.eta,
         sim.pft, sim.pfn, m.kn, m.kt, m.mu, sim.dt, sim.L, False, sim.max_overlap_frac, bad, gx, gy,
-        sim.extfx, sim.extfy, sim.fx, sim.fy, sim.tq, sim.xr, sim.pmr, m.kr, m.rolling_friction),
+        sim.extfx, sim.extfy, sim.fx, sim.fy, sim.tq, *sim._rolling_args()),
         a.steps)))
     rows.append(("kick + drift", cpu_per_call(lambda: K.kick_drift(
         sim.x, sim.y, sim.vx, sim.vy, sim.w, sim.fx, sim.fy, sim.tq, 1 / sim.mass, 1 / sim.inertia, sim.fixed,

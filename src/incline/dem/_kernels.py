@@ -10,9 +10,10 @@ Contact law: see ``params.py``. For pair p = (i, j), i < j, branch l = r_j - r_i
     force on j:  F = f_n n + f_t t,  force on i: -F,
     torque on i and on j: -R_i f_t and -R_j f_t.
 With rolling resistance (mu_r > 0, ``params.py``), the pair's rolling moment M adds
-torque +M on j and -M on i; every kernel takes the rolling inputs (xr, pmr, kr, mu_r) but
-touches them only when mu_r > 0, so that mu_r = 0 runs exactly the operations of the
-model without rolling resistance.
+torque +M on j and -M on i. The force kernels take the rolling inputs (xr, pmr, kr, mu_r);
+without rolling resistance the engine passes xr = pmr = None, and numba's dead-branch
+pruning of ``is None`` tests removes the rolling code at compile time: that specialisation
+is the model without rolling resistance, the same operations, at the same speed.
 """
 from __future__ import annotations
 
@@ -298,7 +299,7 @@ def pair_forces(x, y, vx, vy, w, radius, pi, pj, xi, eta, pfx, pfy, pft, pfn,
         pfy[p] = fyp
         pft[p] = ft
         pfn[p] = fn
-        if mu_r > 0.0:
+        if xr is not None:
             if touch:
                 mr, rr = _rolling_law(pi[p], pj[p], w, radius, fn, xr[p], kr, mu_r, dt,
                                       update_history)
@@ -321,8 +322,8 @@ def pair_forces_scatter(x, y, vx, vy, w, radius, mass, pi, pj, xi, eta, pft, pfn
     and added after the tangential torque, as there).
     """
     n = radius.shape[0]
-    rolling = mu_r > 0.0
-    rt = np.zeros(n if rolling else 0)
+    if xr is not None:
+        rt = np.zeros(n)
     for g in range(n):
         fx[g] = 0.0
         fy[g] = 0.0
@@ -346,7 +347,7 @@ def pair_forces_scatter(x, y, vx, vy, w, radius, mass, pi, pj, xi, eta, pft, pfn
                 xi[p] = 0.0
             pft[p] = 0.0
             pfn[p] = 0.0
-            if rolling:
+            if xr is not None:
                 pmr[p] = 0.0
                 if update_history:
                     xr[p] = 0.0
@@ -388,7 +389,7 @@ def pair_forces_scatter(x, y, vx, vy, w, radius, mass, pi, pj, xi, eta, pft, pfn
         fy[j] += fyp
         tq[i] += ft
         tq[j] += ft
-        if rolling:
+        if xr is not None:
             mr, rr = _rolling_law(i, j, w, radius, fn, xr[p], kr, mu_r, dt, update_history)
             pmr[p] = mr
             if update_history:
@@ -398,7 +399,7 @@ def pair_forces_scatter(x, y, vx, vy, w, radius, mass, pi, pj, xi, eta, pft, pfn
     for g in range(n):
         fx[g] = fx[g] + mass[g] * gx + extfx[g]
         fy[g] = fy[g] + mass[g] * gy + extfy[g]
-        if rolling:
+        if xr is not None:
             tq[g] = -radius[g] * tq[g] + rt[g]
         else:
             tq[g] = -radius[g] * tq[g]
@@ -420,11 +421,11 @@ def accumulate(radius, mass, ptr, pair, sign, pfx, pfy, pft, gx, gy, extfx, extf
             sx += sign[k] * pfx[p]
             sy += sign[k] * pfy[p]
             st += pft[p]
-            if mu_r > 0.0:
+            if pmr is not None:
                 sr += sign[k] * pmr[p]
         fx[g] = sx + mass[g] * gx + extfx[g]
         fy[g] = sy + mass[g] * gy + extfy[g]
-        if mu_r > 0.0:
+        if pmr is not None:
             tq[g] = -radius[g] * st + sr
         else:
             tq[g] = -radius[g] * st
@@ -533,7 +534,7 @@ def run_kernel(nsteps, x, y, vx, vy, w, fx, fy, tq, img, radius, mass, inertia, 
     check_every, so they do not depend on when lists are rebuilt), or an error code.
     out receives [fmax, tmax, ke, bad grain/pair]. serial selects the one-thread fused
     force kernel (bit-identical to the parallel pair_forces + accumulate). xr, pmr, kr,
-    mu_r: the rolling resistance (used only when mu_r > 0).
+    mu_r: the rolling resistance (xr = pmr = None without it).
     """
     flags = np.zeros(3, np.int64)
     bad = -np.ones(1, np.int64)

@@ -247,6 +247,14 @@ class Simulation:
         self.yb = self.y.copy()
         self.n_rebuilds = getattr(self, "n_rebuilds", -1) + 1
 
+    def _rolling_args(self):
+        """(xr, pmr, kr, mu_r) for the kernels: xr = pmr = None without rolling resistance
+        (the kernels' rolling code is then compiled out, _kernels docstring)."""
+        m = self.model
+        if self.rolling:
+            return self.xr, self.pmr, m.kr, m.rolling_friction
+        return None, None, m.kr, m.rolling_friction
+
     def _compute_forces(self, update_history: bool):
         with self._threads():
             self._compute_forces_now(update_history)
@@ -257,11 +265,11 @@ class Simulation:
         K.pair_forces(self.x, self.y, self.vx, self.vy, self.w, self.radius, self.pi, self.pj,
                       self.xi, self.eta, self.pfx, self.pfy, self.pft, self.pfn,
                       m.kn, m.kt, m.mu, self.dt, self.L, update_history, self.max_overlap_frac, bad,
-                      self.xr, self.pmr, m.kr, m.rolling_friction)
+                      *self._rolling_args())
         gx, gy = self.gravity
         K.accumulate(self.radius, self.mass, self.ptr, self.pair, self.sign, self.pfx, self.pfy,
                      self.pft, gx, gy, self.extfx, self.extfy, self.fx, self.fy, self.tq,
-                     self.pmr, m.rolling_friction)
+                     self._rolling_args()[1], m.rolling_friction)
         if bad[0] >= 0:
             self._raise(K.ERR_OVERLAP, bad[0])
 
@@ -326,7 +334,7 @@ class Simulation:
                 self.pfx, self.pfy, self.pft, self.pfn, m.kn, m.kt, m.mu, self.dt, self.L, gx, gy,
                 float(gamma), self.skin, self.y_lo, self.y_hi, self.max_overlap_frac,
                 check_every, ftol, ketol, hold_checks, held, midstep, self.step,
-                numba.get_num_threads() == 1, out, self.xr, self.pmr, m.kr, m.rolling_friction)
+                numba.get_num_threads() == 1, out, *self._rolling_args())
             done += k
             self.step += k
             self.time = self.step * self.dt
