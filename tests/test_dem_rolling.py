@@ -235,3 +235,27 @@ def test_workflow_passes_rolling_friction_to_prepare_only_when_on():
     settings.check_prepare_options(dict(P, rolling_friction=0.05), "RL", 200, 0.25, 1000.0)
     with pytest.raises(ValueError, match="rolling_friction"):
         settings.check_prepare_options(dict(P, rolling_friction=2.0), "RL", 200, 0.25, 1000.0)
+
+
+def test_gg_deposit_carries_the_rolling_history():
+    # the GG protocol's deposit (sub-region simulations written back, checkpoint arrays):
+    # the rolling displacements travel with the tangential springs
+    from incline.dem.deposit import Deposit
+    sim = rain_layer(n=40, L=10.0, seed=3, alpha=12.0, model=ContactModel(rolling_friction=0.1))
+    sim.run(4000)
+    dep = Deposit(sim.x, sim.y, sim.radius, sim.mass, sim.fixed, sim.L, y_lo=sim.y_lo)
+    dep.write_back(sim)
+    back = dep.simulation(sim.model, sim.alpha)
+    np.testing.assert_array_equal(back.xr, sim.xr)
+    np.testing.assert_array_equal(back.xi, sim.xi)
+    arr = dep.arrays()
+    assert "spring_xr" in arr
+    other = Deposit(sim.x[:1], sim.y[:1], sim.radius[:1], sim.mass[:1], sim.fixed[:1], sim.L)
+    other.restore(arr)
+    np.testing.assert_array_equal(other.simulation(sim.model, sim.alpha).xr, sim.xr)
+    # without rolling resistance the checkpoint arrays are as before (no spring_xr)
+    plain = rain_layer(n=40, L=10.0, seed=3, alpha=12.0)
+    plain.run(500)
+    d0 = Deposit(plain.x, plain.y, plain.radius, plain.mass, plain.fixed, plain.L)
+    d0.write_back(plain)
+    assert "spring_xr" not in d0.arrays()
