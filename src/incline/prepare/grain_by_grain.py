@@ -37,8 +37,8 @@ from .settle import runaway, settle
 
 log = logging.getLogger("incline.prepare")
 
-COUNTERS = ("drop_regions", "drop_unsettled", "global_relaxations", "global_steps",
-            "global_wall")
+COUNTERS = ("drop_regions", "drop_unsettled", "drop_replays", "global_relaxations",
+            "global_steps", "global_wall")
 
 
 def drop_height(xn, rn, x, y, r, L):
@@ -70,39 +70,95 @@ def relax_whole(deposit: Deposit, cfg: PrepareConfig, crit: StaticCriterion):
     return sim.time, sim.step, _time.perf_counter() - t0
 
 
+CHUNK = 500          # steps between the region's end tests (today's)
+REPLAY_SPLIT = 10    # a replayed region's end test comes this many times more often
+
+
+def _region_chunk(sim, cfg: PrepareConfig, crit: StaticCriterion, piece: int, ended):
+    """CHUNK steps of a drop region under the drops' damping, to the static criterion, run
+    in pieces of ``piece`` steps: the criterion's count of consecutive checks is carried
+    from piece to piece, so the steps and the checks are those of one run of CHUNK steps
+    (the engine's checks fall on global step numbers); with piece < CHUNK it stops after
+    the first piece at which ``ended()`` (the region's end test) holds. Returns the
+    status ("static" or "done")."""
+    held, done = 0, 0
+    while True:
+        n = min(piece, CHUNK - done)
+        status, held = sim.run(n, gamma=cfg.gg_gamma, criterion=crit, _held=held)
+        done += n
+        if status == "static" or done >= CHUNK or ended():
+            return status
+
+
 def _relax_drop(deposit: Deposit, g: int, cfg: PrepareConfig, crit: StaticCriterion, stats):
     """Relax the deposit after grain g was dropped (module docstring): returns (settled,
-    simulated time, steps)."""
+    simulated time, steps).
+
+    A local region is valid only while no moving grain can reach a grain left out of it:
+    its moving grains lie within gg_active_radius of g, the left-out ones beyond
+    gg_active_radius + gg_shell, so a grain must travel gg_shell - 2 r_max (``reach``,
+    r_max the largest radius) to touch one. The region ends once a moving grain has moved
+    0.4 gg_shell, tested every CHUNK steps; a fast grain (a weakly damped drop, gg_gamma
+    << 1) can cover more than reach - 0.4 gg_shell in CHUNK steps and end inside a
+    left-out grain, which no force ever pushed back (the next region then starts with
+    grains overlapping: "step 0: overlap ..."). So when a chunk ends with a grain beyond
+    reach, the region is discarded (the deposit still holds its start), and simulated
+    again from its start, the end test then every CHUNK / REPLAY_SPLIT steps (the same
+    trajectory, ended sooner), and so on down to every step, for the rest of this drop
+    (``drop_replays`` counts them). A region whose grains stay within reach is simulated
+    exactly as without this test."""
     L = deposit.L
     model = cfg.model()
+    local = cfg.gg_scheme == "local"
+    reach = cfg.gg_shell - 2.0 * float(np.max(deposit.radius[:deposit.n]))
+    piece = CHUNK
     steps = 0
     settled = False
     t_drop = 0.0
     while not settled and t_drop < cfg.gg_max_drop_time:
-        if cfg.gg_scheme == "full":
-            idx, hold = np.arange(deposit.n), None
-        else:
+        if local:
             idx, hold = deposit.region(g, cfg.gg_active_radius, cfg.gg_shell)
+        else:
+            idx, hold = np.arange(deposit.n), None
         sim = deposit.simulation(model, cfg.alpha, idx, hold)
         movable = sim.fixed == 0
         lg = int(np.searchsorted(idx, g))
         x_start, y_start = sim.x[lg], sim.y[lg]
         ux0, y0 = sim.unwrapped_x()[movable], sim.y[movable]
-        stats["drop_regions"] += 1
-        while True:
-            status, _ = sim.run(500, gamma=cfg.gg_gamma, criterion=crit)
+
+        def travel():
+            """(how far g moved, the largest distance a moving grain moved) in <d>."""
             ddx = sim.x[lg] - x_start
             ddx -= L * np.rint(ddx / L)
-            moved = math.hypot(ddx, sim.y[lg] - y_start)
+            return (math.hypot(ddx, sim.y[lg] - y_start),
+                    float(np.max(np.hypot(sim.unwrapped_x()[movable] - ux0, sim.y[movable] - y0))))
+
+        def ended():
+            moved, spread = travel()
+            return moved > 0.5 * cfg.gg_active_radius or spread > 0.4 * cfg.gg_shell
+
+        stats["drop_regions"] += 1
+        replay = False
+        while True:
+            status = _region_chunk(sim, cfg, crit, piece, ended if local else lambda: False)
+            if local and travel()[1] >= reach:
+                replay = True
+                break
             if status == "static":
                 settled = True
                 break
-            if cfg.gg_scheme == "local":
-                spread = np.max(np.hypot(sim.unwrapped_x()[movable] - ux0, sim.y[movable] - y0))
-                if moved > 0.5 * cfg.gg_active_radius or spread > 0.4 * cfg.gg_shell:
-                    break
+            if local and ended():
+                break
             if t_drop + sim.time > cfg.gg_max_drop_time:
                 break
+        if replay:
+            if piece == 1:
+                raise SimulationError(
+                    f"GG drop of grain {g}: a grain of its region moved {travel()[1]:.3g} <d> "
+                    f"in one step, beyond the {reach:.3g} <d> that keeps the region valid")
+            piece = max(1, piece // REPLAY_SPLIT)
+            stats["drop_replays"] += 1
+            continue
         t_drop += sim.time
         steps += sim.step
         deposit.write_back(sim, idx)
@@ -130,7 +186,7 @@ def prepare_gg(cfg: PrepareConfig, rng, ckpt=None):
         arr, saved = got
         deposit.restore(arr)
         drops = [tuple(p) for p in arr["drops"]]
-        stats = {"drop_steps": list(arr["drop_steps"]), **{k: saved[k] for k in COUNTERS}}
+        stats = {"drop_steps": list(arr["drop_steps"]), **{k: saved.get(k, 0) for k in COUNTERS}}
         t_sim, k_start = saved["t_sim"], saved["k"] + 1
     for k in range(k_start, cfg.n_grains):
         rn = 0.5 * d[k]
@@ -162,6 +218,7 @@ def prepare_gg(cfg: PrepareConfig, rng, ckpt=None):
     ds = np.asarray(stats["drop_steps"], float)
     info = {"drop_sim_time": t_sim, "drop_steps_mean": float(ds.mean()), "drop_steps_max": float(ds.max()),
             "drop_regions": stats["drop_regions"], "drops_unsettled": stats["drop_unsettled"],
+            "drop_replays": stats["drop_replays"],
             "global_relaxations": stats["global_relaxations"], "global_steps": stats["global_steps"],
             "global_wall": stats["global_wall"]}
     try:

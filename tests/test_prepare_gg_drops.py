@@ -1,0 +1,66 @@
+"""GG drops: the local region's validity (issue 19, the crash of a weakly damped GG run)."""
+import numpy as np
+
+from incline.dem.deposit import Deposit
+from incline.prepare import grain_by_grain as GG
+from incline.prepare.settings import PrepareConfig
+
+
+def _flying_grain_deposit(cfg):
+    """A flat row of fixed unit discs, the dropped grain g resting on it, a grain b of g's
+    region (3.6 <d> from g) flying at 6 sqrt(g <d>) towards a fixed disc c left out of the
+    region (7.7 <d> from g), placed where b's free flight takes it after one chunk of the
+    region (GG.CHUNK steps): the situation of a weakly damped drop whose grain outruns the
+    region's end test. Returns (deposit, g, b, c)."""
+    L = 20.0
+    xs = np.arange(0.5, L, 1.0)
+    n0 = len(xs)
+    dep = Deposit(xs, np.zeros(n0), np.full(n0, 0.5), np.ones(n0), np.ones(n0), L, capacity=3)
+    t = GG.CHUNK * cfg.model().dt
+    xb, yb, vb = 8.3, 2.5, 6.0
+    c = dep.add(xb + vb * t, yb - 0.5 * t * t, 0.5, 1.0)
+    dep.fixed[c] = 1
+    g = dep.add(5.0, np.sqrt(0.75) + cfg.gg_gap, 0.5, 1.0)
+    b = dep.add(xb, yb, 0.5, 1.0)
+    dep.vx[b] = vb
+    return dep, g, b, c
+
+
+def test_a_fast_grain_never_ends_a_drop_inside_a_grain_left_out_of_its_region():
+    """Before the fix the drop region ran a whole chunk, b crossed the region's shell and
+    ended inside c, which it never felt (c was left out): the deposit then held two grains
+    overlapping by a whole radius, and the next simulation of them failed at step 0. Now
+    the region is simulated again with its end test more often: b stops short of c."""
+    cfg = PrepareConfig(prep="GG", alpha=0.0, n_grains=100, gg_gamma=0.001)
+    dep, g, b, c = _flying_grain_deposit(cfg)
+    idx, hold = dep.region(g, cfg.gg_active_radius, cfg.gg_shell)
+    assert b in idx[~hold] and c not in idx      # b moves with the region, c is left out
+    stats = {k: 0 for k in GG.COUNTERS}
+    settled, t_drop, steps = GG._relax_drop(dep, g, cfg, GG.drop_criterion(cfg), stats)
+    assert settled and stats["drop_replays"] >= 1
+    n = dep.n
+    dx = dep.x[:n, None] - dep.x[None, :n]
+    dx -= dep.L * np.rint(dx / dep.L)
+    gap = np.hypot(dx, dep.y[:n, None] - dep.y[None, :n]) - (dep.radius[:n, None] + dep.radius[None, :n])
+    np.fill_diagonal(gap, np.inf)
+    # no two grains closer than a contact's elastic overlap under a few weights (kn = 1000)
+    assert gap.min() > -0.01, gap.min()
+    assert gap[b, c] > 0.0
+    dep.simulation(cfg.model(), cfg.alpha)      # the whole deposit is a valid packing
+
+
+def test_region_chunk_in_pieces_takes_the_steps_of_one_chunk():
+    """A region's chunk run in pieces (the replay) carries the static criterion's count, so
+    it takes bit for bit the steps of one run of GG.CHUNK steps and settles at the same step
+    (a grain dropped on a flat row)."""
+    cfg = PrepareConfig(prep="GG", alpha=0.0, n_grains=100)
+    dep, g, b, c = _flying_grain_deposit(cfg)
+    idx = np.array([k for k in range(dep.n) if k not in (b, c)])
+    crit = GG.drop_criterion(cfg)
+    whole, parts = (dep.simulation(cfg.model(), 0.0, idx) for _ in range(2))
+    for sim, piece in ((whole, GG.CHUNK), (parts, 7)):
+        while GG._region_chunk(sim, cfg, crit, piece, lambda: False) != "static":
+            assert sim.step < 20 * GG.CHUNK
+    assert parts.step == whole.step and whole.step % GG.CHUNK != 0
+    for a in ("x", "y", "vx", "vy", "w"):
+        np.testing.assert_array_equal(getattr(whole, a), getattr(parts, a))
