@@ -59,7 +59,7 @@ def test_region_chunk_in_pieces_takes_the_steps_of_one_chunk():
     crit = GG.drop_criterion(cfg)
     whole, parts = (dep.simulation(cfg.model(), 0.0, idx) for _ in range(2))
     for sim, piece in ((whole, GG.CHUNK), (parts, 7)):
-        while GG._region_chunk(sim, cfg, crit, piece, lambda: False) != "static":
+        while GG._region_chunk(sim, cfg.gg_gamma, crit, piece, lambda: False) != "static":
             assert sim.step < 20 * GG.CHUNK
     assert parts.step == whole.step and whole.step % GG.CHUNK != 0
     for a in ("x", "y", "vx", "vy", "w"):

@@ -169,6 +169,15 @@ _TABLE = [
     _p("gg_global_rows", float, 0.25, "GG: whole-layer relaxation every this many rows (0: none)",
        **_NONNEG),
     _p("gg_checkpoint_every", int, 200, "GG: drops between checkpoints", lo=1),
+    # --- how a layer is arrested: GG between drops, AV after the tilt (issue 19, docs/prepare.md)
+    _p("gg_dynamics", str, "damped", "GG: between drops, damped (gg_gamma from the start) or own "
+       "(contact damping only until KE/grain < ke_switch, then gg_gamma)", choices=("damped", "own")),
+    _p("av_arrest", str, "damp_release", "AV: arrest after the tilt: damp_release (av_quench_gamma "
+       "for av_quench_time, then own dynamics); zero_velocities (velocities and spins set to 0, "
+       "then own dynamics); until_static (damped to the static criterion, then the release check)",
+       choices=("damp_release", "zero_velocities", "until_static")),
+    _p("av_quench_gamma", float, 0.0, "AV: damping rate of the arrest, sqrt(g/<d>) (0: gamma_relax)",
+       **_NONNEG),
     # --- the response (incline respond, respond-batch)
     _p("theta", float, 0.0, "overload angle from +n, degrees", lo=-90.0, hi=90.0),
     _p("loads", int, 12, "number of load points per layer", lo=1),

@@ -5,13 +5,23 @@ docs/prepare.md). The flow runs until it is steady - the mean kinetic energy ove
 window before - and the grains' mean displacement along x has reached ``av_flow_lengths``
 system lengths, after at least ``av_min_flow_time`` (an error past ``av_max_flow_time``).
 Then alpha is set abruptly to the target angle and the kinetic energy of the whole system
-is reduced by the global viscous damping -gamma m v, -gamma I w (gamma = gamma_relax)
-applied to every grain for ``av_quench_time``. The damping is then released and the layer
-evolves under its own dynamics, as an RL layer after its rain; the quench switch of
-:mod:`.settle` is armed only after ``release_time`` of own dynamics, so that a layer the
-damping merely slowed down has time to show that it accelerates again; then the common
-quench and release check. max_time counts from the tilt. Simulation frame and reduced
-units of docs/conventions.md (times in sqrt(<d>/g), energies per grain in <m> g <d>).
+is reduced, as ``av_arrest`` says:
+
+* ``damp_release`` (default): the global viscous damping -gamma m v, -gamma I w (gamma =
+  ``av_quench_gamma``, or gamma_relax where that is 0) applied to every grain for
+  ``av_quench_time``. The damping is then released and the layer evolves under its own
+  dynamics, as an RL layer after its rain; the quench switch of :mod:`.settle` is armed
+  only after ``release_time`` of own dynamics, so that a layer the damping merely slowed
+  down has time to show that it accelerates again; then the common quench and release
+  check. Longer or stronger damping: a larger av_quench_time or av_quench_gamma.
+* ``zero_velocities``: every velocity and spin set to zero at the tilt (positions and
+  tangential springs kept), then own dynamics as above (switch armed after release_time).
+* ``until_static``: the same global damping from the tilt until the static criterion
+  holds (or max_time: ``flowing``), then the common release check and what follows it.
+
+In every mode the release check decides: a layer is static only if it holds under its
+own dynamics. max_time counts from the tilt. Simulation frame and reduced units of
+docs/conventions.md (times in sqrt(<d>/g), energies per grain in <m> g <d>).
 """
 from __future__ import annotations
 
@@ -20,7 +30,8 @@ import time as _time
 
 import numpy as np
 
-from ..dem.engine import SimulationError
+from ..dem.engine import Simulation, SimulationError
+from ..dem.state import simulation_from_state, state_dataset
 from .rain import rained
 from .flowing import FlowWatch
 from .settings import PrepareConfig
@@ -85,22 +96,53 @@ def ke_drift(t, ke, window):
     return float(last / prev - 1.0)
 
 
+def arrest_gamma(cfg: PrepareConfig) -> float:
+    """The damping rate of the AV arrest: av_quench_gamma, or gamma_relax where it is 0."""
+    return cfg.av_quench_gamma if cfg.av_quench_gamma > 0 else cfg.gamma_relax
+
+
+def at_rest(sim: Simulation) -> Simulation:
+    """The same state (positions, springs, image counters, time, step) with every velocity
+    and spin set to zero (the zero_velocities arrest), through the engine's state file
+    format; its forces are recomputed by the caller's set_alpha."""
+    ds = state_dataset(sim)
+    for k in ("vx", "vy", "w"):
+        ds[k] = ds[k] * 0.0
+    return simulation_from_state(ds)
+
+
 def tilt_and_settle(sim, cfg, info, x0):
-    """Tilt abruptly to alpha; damp the whole system for av_quench_time; release it and let
-    its own dynamics decide (module docstring): static, or flowing at max_time after the tilt."""
+    """Tilt abruptly to alpha, arrest the layer as av_arrest says (module docstring) and let
+    its own dynamics decide: static, or flowing at max_time after the tilt. Returns
+    (Simulation, outcome, info, layer variables): the Simulation is a new one for
+    zero_velocities."""
     t_tilt = sim.time
     t_end = t_tilt + cfg.max_time
+    if cfg.av_arrest == "zero_velocities":
+        info["ke_arrested_from"] = sim.kinetic_energy() / max(1, int(np.sum(sim.fixed == 0)))
+        sim = at_rest(sim)
     sim.set_alpha(cfg.alpha)
     nmob = max(1, int(np.sum(sim.fixed == 0)))
     watch = FlowWatch(cfg, t0=t_tilt)
     try:
-        sim.run(int(round(cfg.av_quench_time / sim.dt)), gamma=cfg.gamma_relax)
-        info["ke_quenched"] = sim.kinetic_energy() / nmob
-        t_armed = sim.time + cfg.release_time
-        own_dynamics(sim, cfg, t_end, "AV", t_armed=t_armed, watch=watch)
-        info["ke_released"] = sim.kinetic_energy() / nmob
-        info["t_switch"] = sim.time - t_tilt
-        outcome = settle(sim, cfg, t_end, "AV", info, own_first=False, watch=watch)
+        if cfg.av_arrest == "until_static":
+            outcome = sim.run_to_static(cfg.max_time, gamma=arrest_gamma(cfg),
+                                        criterion=cfg.criterion(), label="AV arrest")
+            info["ke_quenched"] = sim.kinetic_energy() / nmob
+            info["t_switch"] = sim.time - t_tilt
+            if outcome == "static":   # the release check and what follows
+                outcome = settle(sim, cfg, t_end, "AV", info, own_first=False, watch=watch)
+            else:
+                info["release_checks"] = 0
+        else:
+            if cfg.av_arrest == "damp_release":
+                sim.run(int(round(cfg.av_quench_time / sim.dt)), gamma=arrest_gamma(cfg))
+            info["ke_quenched"] = sim.kinetic_energy() / nmob
+            t_armed = sim.time + cfg.release_time
+            own_dynamics(sim, cfg, t_end, "AV", t_armed=t_armed, watch=watch)
+            info["ke_released"] = sim.kinetic_energy() / nmob
+            info["t_switch"] = sim.time - t_tilt
+            outcome = settle(sim, cfg, t_end, "AV", info, own_first=False, watch=watch)
     except SimulationError as err:
         outcome = runaway(sim, err, info)
     info["t_settle"] = sim.time - t_tilt

@@ -14,7 +14,11 @@ grains (that many times L / <d> drops) the whole deposit is relaxed once under t
 damping and criterion. After the last drop the whole layer settles like the others
 (:mod:`.settle`). The drops themselves are damped: a dropped grain cannot gather speed
 rolling down the slope, which an undamped deposit allows; the release check tests the
-finished layer, not the deposition. ``gg_scheme="full"`` relaxes the whole layer after
+finished layer, not the deposition. ``gg_dynamics="own"`` relaxes each drop (and each
+whole-deposit relaxation) under the layer's own dynamics instead: contact damping only
+while the kinetic energy per mobile grain of the simulated region is at least
+``ke_switch``, checked every CHUNK steps, then ``gg_gamma`` to the criterion, as the
+common settling end does. ``gg_scheme="full"`` relaxes the whole layer after
 every drop instead (the slow reference; ``benchmarks/gg_local_vs_full.py`` compares the
 two, docs/prepare.md gives the figures and why the parameters are what they are).
 Simulation frame and reduced units of docs/conventions.md.
@@ -37,6 +41,8 @@ from .settle import runaway, settle
 
 log = logging.getLogger("incline.prepare")
 
+CHUNK = 500          # steps between the end tests of a drop region (and of its relaxation)
+REPLAY_SPLIT = 10    # a replayed region's end test comes this many times more often
 COUNTERS = ("drop_regions", "drop_unsettled", "drop_replays", "global_relaxations",
             "global_steps", "global_wall")
 
@@ -58,24 +64,29 @@ def drop_criterion(cfg: PrepareConfig) -> StaticCriterion:
     return StaticCriterion(cfg.gg_force_tol, 1e-6, cfg.gg_hold_time, check_every=10)
 
 
+def _switched(sim, cfg: PrepareConfig, own: bool) -> bool:
+    """Whether a relaxation under the layer's own dynamics (``gg_dynamics="own"``) goes on
+    without global damping: True while ``own`` and the kinetic energy per mobile grain of
+    ``sim`` is at least ke_switch (the switch of the common settling end, :mod:`.settle`)."""
+    return own and sim.kinetic_energy() / max(1, int(np.sum(sim.fixed == 0))) >= cfg.ke_switch
+
+
 def relax_whole(deposit: Deposit, cfg: PrepareConfig, crit: StaticCriterion):
-    """The whole deposit relaxed under the drops' damping and criterion, for at most
+    """The whole deposit relaxed under the drops' dynamics and criterion, for at most
     gg_max_drop_time (``gg_global_rows``): returns (simulated time, steps, wall seconds)."""
     t0 = _time.perf_counter()
     sim = deposit.simulation(cfg.model(), cfg.alpha)
+    own = cfg.gg_dynamics == "own"
     while sim.time < cfg.gg_max_drop_time:
-        if sim.run(500, gamma=cfg.gg_gamma, criterion=crit)[0] == "static":
+        if sim.run(CHUNK, gamma=0.0 if own else cfg.gg_gamma, criterion=crit)[0] == "static":
             break
+        own = _switched(sim, cfg, own)
     deposit.write_back(sim)
     return sim.time, sim.step, _time.perf_counter() - t0
 
 
-CHUNK = 500          # steps between the region's end tests (today's)
-REPLAY_SPLIT = 10    # a replayed region's end test comes this many times more often
-
-
-def _region_chunk(sim, cfg: PrepareConfig, crit: StaticCriterion, piece: int, ended):
-    """CHUNK steps of a drop region under the drops' damping, to the static criterion, run
+def _region_chunk(sim, gamma: float, crit: StaticCriterion, piece: int, ended):
+    """CHUNK steps of a drop region under the global damping ``gamma``, to the static criterion, run
     in pieces of ``piece`` steps: the criterion's count of consecutive checks is carried
     from piece to piece, so the steps and the checks are those of one run of CHUNK steps
     (the engine's checks fall on global step numbers); with piece < CHUNK it stops after
@@ -84,7 +95,7 @@ def _region_chunk(sim, cfg: PrepareConfig, crit: StaticCriterion, piece: int, en
     held, done = 0, 0
     while True:
         n = min(piece, CHUNK - done)
-        status, held = sim.run(n, gamma=cfg.gg_gamma, criterion=crit, _held=held)
+        status, held = sim.run(n, gamma=gamma, criterion=crit, _held=held)
         done += n
         if status == "static" or done >= CHUNK or ended():
             return status
@@ -112,6 +123,7 @@ def _relax_drop(deposit: Deposit, g: int, cfg: PrepareConfig, crit: StaticCriter
     local = cfg.gg_scheme == "local"
     reach = cfg.gg_shell - 2.0 * float(np.max(deposit.radius[:deposit.n]))
     piece = CHUNK
+    own = cfg.gg_dynamics == "own"   # undamped until the switch, then gg_gamma to the end
     steps = 0
     settled = False
     t_drop = 0.0
@@ -139,8 +151,11 @@ def _relax_drop(deposit: Deposit, g: int, cfg: PrepareConfig, crit: StaticCriter
 
         stats["drop_regions"] += 1
         replay = False
+        own_start = own
         while True:
-            status = _region_chunk(sim, cfg, crit, piece, ended if local else lambda: False)
+            status = _region_chunk(sim, 0.0 if own else cfg.gg_gamma, crit, piece,
+                                   ended if local else lambda: False)
+            own = _switched(sim, cfg, own)
             if local and travel()[1] >= reach:
                 replay = True
                 break
@@ -158,6 +173,7 @@ def _relax_drop(deposit: Deposit, g: int, cfg: PrepareConfig, crit: StaticCriter
                     f"in one step, beyond the {reach:.3g} <d> that keeps the region valid")
             piece = max(1, piece // REPLAY_SPLIT)
             stats["drop_replays"] += 1
+            own = own_start
             continue
         t_drop += sim.time
         steps += sim.step

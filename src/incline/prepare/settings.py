@@ -55,6 +55,8 @@ class PrepareConfig:
     av_min_flow_time: float = 20.0
     av_max_flow_time: float = 2000.0
     av_quench_time: float = 10.0
+    av_arrest: str = "damp_release"
+    av_quench_gamma: float = 0.0
     release_time: float = 20.0
     gg_gap: float = 0.01
     gg_active_radius: float = 4.0
@@ -66,6 +68,7 @@ class PrepareConfig:
     gg_scheme: str = "local"
     gg_global_rows: float = 0.25
     gg_checkpoint_every: int = 200
+    gg_dynamics: str = "damped"
     flow_detect: str = "shadow"
     flow_window: float = 50.0
     flow_ke_min: float = 1.0
@@ -82,7 +85,7 @@ class PrepareConfig:
             PARAMETERS[f.name].check(getattr(self, f.name), f"prepare: {f.name}")
         # the least a layer needs: (AV: damped quench + release before the switch) + check
         need = self.release_time * (2 if self.prep == "AV" else 1) + (
-            self.av_quench_time if self.prep == "AV" else 0.0)
+            self.av_quench_time if self.prep == "AV" and self.av_arrest == "damp_release" else 0.0)
         if need >= self.max_time:
             bad("max_time", self.max_time,
                 f"> {need:g} (the release check{', the AV quench and release' if self.prep == 'AV' else ''}"
