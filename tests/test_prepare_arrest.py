@@ -62,9 +62,10 @@ def test_av_quench_gamma_zero_is_gamma_relax_and_a_stronger_one_differs():
 
 def test_bad_arrest_options_are_refused_naming_the_field():
     for kw, field in ((dict(av_arrest="brake"), "av_arrest"), (dict(gg_dynamics="free"), "gg_dynamics"),
-                      (dict(av_quench_gamma=-1.0), "av_quench_gamma")):
+                      (dict(av_quench_gamma=-1.0), "av_quench_gamma"),
+                      (dict(gg_shell=1.2), "gg_shell")):
         with pytest.raises(InputError, match=field):
-            PrepareConfig(prep="AV", n_grains=N, **kw).validate()
+            PrepareConfig(prep="GG", n_grains=N, **kw).validate()
 
 
 def test_gg_own_dynamics_drop_is_undamped_until_the_switch():

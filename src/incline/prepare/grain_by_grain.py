@@ -107,21 +107,23 @@ def _relax_drop(deposit: Deposit, g: int, cfg: PrepareConfig, crit: StaticCriter
 
     A local region is valid only while no moving grain can reach a grain left out of it:
     its moving grains lie within gg_active_radius of g, the left-out ones beyond
-    gg_active_radius + gg_shell, so a grain must travel gg_shell - 2 r_max (``reach``,
-    r_max the largest radius) to touch one. The region ends once a moving grain has moved
-    0.4 gg_shell, tested every CHUNK steps; a fast grain (a weakly damped drop, gg_gamma
-    << 1) can cover more than reach - 0.4 gg_shell in CHUNK steps and end inside a
-    left-out grain, which no force ever pushed back (the next region then starts with
-    grains overlapping: "step 0: overlap ..."). So when a chunk ends with a grain beyond
-    reach, the region is discarded (the deposit still holds its start), and simulated
-    again from its start, the end test then every CHUNK / REPLAY_SPLIT steps (the same
-    trajectory, ended sooner), and so on down to every step, for the rest of this drop
+    gg_active_radius + gg_shell, so a grain must travel gg_shell - 2 r_max (``reach``, r_max
+    the largest radius; > 0 as gg_shell > d_max is required) to touch one. The region ends
+    once a moving grain has moved 0.4 gg_shell (or 0.9 reach where that is less; with the
+    default sizes 0.4 gg_shell = 1 < 0.9 reach = 1.17), tested every CHUNK steps; a fast
+    grain (a weakly damped drop, gg_gamma << 1) can cover the rest of the reach within CHUNK
+    steps and end inside a left-out grain, which no force ever pushed back (the next region
+    then starts with grains overlapping: "step 0: overlap ..."). So when a chunk ends with a
+    grain beyond reach, the region is discarded (the deposit still holds its start), and
+    simulated again from its start, the end test then every CHUNK / REPLAY_SPLIT steps (the
+    same trajectory, ended sooner), and so on down to every step, for the rest of this drop
     (``drop_replays`` counts them). A region whose grains stay within reach is simulated
     exactly as without this test."""
     L = deposit.L
     model = cfg.model()
     local = cfg.gg_scheme == "local"
     reach = cfg.gg_shell - 2.0 * float(np.max(deposit.radius[:deposit.n]))
+    limit = min(0.4 * cfg.gg_shell, 0.9 * reach)   # the end test (0.4 gg_shell by default)
     piece = CHUNK
     own = cfg.gg_dynamics == "own"   # undamped until the switch, then gg_gamma to the end
     steps = 0
@@ -147,7 +149,7 @@ def _relax_drop(deposit: Deposit, g: int, cfg: PrepareConfig, crit: StaticCriter
 
         def ended():
             moved, spread = travel()
-            return moved > 0.5 * cfg.gg_active_radius or spread > 0.4 * cfg.gg_shell
+            return moved > 0.5 * cfg.gg_active_radius or spread > limit
 
         stats["drop_regions"] += 1
         replay = False

@@ -92,6 +92,9 @@ class PrepareConfig:
                 " must fit in it)")
         if self.rl_pitch <= self.d_max:
             bad("rl_pitch", self.rl_pitch, f"> d_max = {self.d_max} (grains must not touch)")
+        if self.prep == "GG" and self.gg_scheme == "local" and self.gg_shell <= self.d_max:
+            bad("gg_shell", self.gg_shell, f"> d_max = {self.d_max} (a grain left out of a GG drop "
+                "region must not touch the region's moving grains)")
         if self.av_max_flow_time < self.av_min_flow_time:
             bad("av_max_flow_time", self.av_max_flow_time,
                 f">= av_min_flow_time = {self.av_min_flow_time}")
