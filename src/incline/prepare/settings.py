@@ -56,6 +56,8 @@ class PrepareConfig:
     av_min_flow_time: float = 20.0
     av_max_flow_time: float = 2000.0
     av_quench_time: float = 10.0
+    av_arrest: str = "damp_release"
+    av_quench_gamma: float = 0.0
     release_time: float = 20.0
     gg_gap: float = 0.01
     gg_active_radius: float = 4.0
@@ -67,6 +69,7 @@ class PrepareConfig:
     gg_scheme: str = "local"
     gg_global_rows: float = 0.25
     gg_checkpoint_every: int = 200
+    gg_dynamics: str = "damped"
     flow_detect: str = "shadow"
     flow_window: float = 50.0
     flow_ke_min: float = 1.0
@@ -83,13 +86,16 @@ class PrepareConfig:
             PARAMETERS[f.name].check(getattr(self, f.name), f"prepare: {f.name}")
         # the least a layer needs: (AV: damped quench + release before the switch) + check
         need = self.release_time * (2 if self.prep == "AV" else 1) + (
-            self.av_quench_time if self.prep == "AV" else 0.0)
+            self.av_quench_time if self.prep == "AV" and self.av_arrest == "damp_release" else 0.0)
         if need >= self.max_time:
             bad("max_time", self.max_time,
                 f"> {need:g} (the release check{', the AV quench and release' if self.prep == 'AV' else ''}"
                 " must fit in it)")
         if self.rl_pitch <= self.d_max:
             bad("rl_pitch", self.rl_pitch, f"> d_max = {self.d_max} (grains must not touch)")
+        if self.prep == "GG" and self.gg_scheme == "local" and self.gg_shell <= self.d_max:
+            bad("gg_shell", self.gg_shell, f"> d_max = {self.d_max} (a grain left out of a GG drop "
+                "region must not touch the region's moving grains)")
         if self.av_max_flow_time < self.av_min_flow_time:
             bad("av_max_flow_time", self.av_max_flow_time,
                 f">= av_min_flow_time = {self.av_min_flow_time}")
