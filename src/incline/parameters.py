@@ -169,6 +169,11 @@ _TABLE = [
     _p("gg_global_rows", float, 0.25, "GG: whole-layer relaxation every this many rows (0: none)",
        **_NONNEG),
     _p("gg_checkpoint_every", int, 200, "GG: drops between checkpoints", lo=1),
+    # --- the roughness of the base (prepare/box.py, dem/grains.py substrate)
+    _p("base_spacing", float, 1.0, "spacing of the fixed base discs' centres, <d> (rounded "
+       "to divide the period)", lo=0.0, hi=10.0, lo_open=True),
+    _p("base_d_scale", float, 1.0, "diameters of the fixed base discs over the grains' "
+       "(drawn from the same distribution)", lo=0.0, hi=10.0, lo_open=True),
     # --- the response (incline respond, respond-batch)
     _p("theta", float, 0.0, "overload angle from +n, degrees", lo=-90.0, hi=90.0),
     _p("loads", int, 12, "number of load points per layer", lo=1),

@@ -10,6 +10,10 @@ Moment of inertia: I = m R^2 / 2 (uniform disc).
 Substrate: one row of fixed discs drawn from the same size distribution, their centres
 evenly spaced along the period (spacing L / n_sub with n_sub = round(L / <d>)), each
 resting on the line y = 0 (centre at y = R). Size differences and gaps make it rough.
+Its roughness can be changed: ``spacing`` (in <d>, default 1) sets n_sub = round(L /
+spacing), so the spacing is the nearest to it that divides the period, and ``d_scale``
+(default 1) multiplies the base discs' diameters (drawn from the grains' distribution);
+the defaults give the base above bit for bit.
 """
 from __future__ import annotations
 
@@ -50,10 +54,11 @@ def masses(d: np.ndarray, kind: str = "uniform", d_min: float = C.DEFAULT_D_MIN,
 
 
 def substrate(rng: np.random.Generator, L: float, kind: str = "uniform",
-              d_min: float = C.DEFAULT_D_MIN, d_max: float = C.DEFAULT_D_MAX):
-    """(x, y, radius, mass) of the fixed rough base (see module docstring)."""
-    n_sub = max(3, int(round(L)))
-    d = draw_diameters(rng, n_sub, kind, d_min, d_max)
+              d_min: float = C.DEFAULT_D_MIN, d_max: float = C.DEFAULT_D_MAX,
+              spacing: float = 1.0, d_scale: float = 1.0):
+    """(x, y, radius, mass) of the fixed rough base (see module docstring); lengths in <d>."""
+    n_sub = max(3, int(round(L / spacing)))
+    d = draw_diameters(rng, n_sub, kind, d_min, d_max) * d_scale
     x = (np.arange(n_sub) + 0.5) * (L / n_sub)
     r = 0.5 * d
     return x, r.copy(), r, masses(d, kind, d_min, d_max)

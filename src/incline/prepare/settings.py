@@ -71,6 +71,8 @@ class PrepareConfig:
     flow_ke_min: float = 1.0
     flow_vx_min: float = 0.1
     flow_trend_tol: float = 0.05
+    base_spacing: float = 1.0
+    base_d_scale: float = 1.0
 
     def validate(self):
         """One clear error naming the field and its allowed range, before any simulation:
@@ -96,6 +98,12 @@ class PrepareConfig:
             bad("gg_max_drop_time", self.gg_max_drop_time,
                 f"> gg_hold_time = {self.gg_hold_time} (a drop must be able to settle)")
         G.check_distribution(self.size_dist, self.d_min, self.d_max)
+        spacing = self.period() / max(3, int(round(self.period() / self.base_spacing)))
+        if spacing - self.base_d_scale * self.d_min >= self.d_min:  # the widest base gap
+            bad("base_spacing", self.base_spacing,
+                f"a spacing (here {spacing:.4g} <d>) below (1 + base_d_scale) d_min = "
+                f"{(1 + self.base_d_scale) * self.d_min:g}: a grain of d_min must not fit "
+                "between two base discs")
         self.model()  # validates the contact inputs
         StaticCriterion(self.force_tol, self.ke_tol, self.hold_time)
         h_est = self.aspect * self.period()
