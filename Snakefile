@@ -20,6 +20,7 @@ include: "workflow/rules/elastic_direct.smk"
 include: "workflow/rules/micro.smk"
 include: "workflow/rules/modes.smk"
 include: "workflow/rules/alpha_c.smk"
+include: "workflow/rules/alpha_c_study.smk"
 include: "workflow/rules/summary.smk"
 
 

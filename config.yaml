@@ -84,3 +84,59 @@ scales:
       # 4 seeds, not 6: the scan's CPU two thirds (benchmarks/paper_walltime.py, docs/cluster.md)
       seeds: [0, 1, 2, 3]
       resolution: 0.25
+
+  # The alpha_c study of issue 19 (docs/alpha_c.md): what sets alpha_c. Run it with
+  #   snakemake --cores 2 --config scale=alpha_c -- alpha_c_study
+  # and a subset with, e.g., --config scale=alpha_c 'alpha_c_study={preps: [RL], run: [h8, h12]}'.
+  # The keys above alpha_c_study are a smoke-sized main study only, so that the scale's
+  # default target stays cheap; the study itself is alpha_c_study.
+  alpha_c:
+    preps: [RL]
+    alphas: [0]
+    seeds: [0]
+    n_grains: 200
+    aspect: 0.25
+    max_time: 150
+    n_loads: 4
+    thetas: [0, -60]
+    coarse_graining_w: 3.0
+    fit_options: {n_boot: 30}
+    alpha_c: {preps: [RL], alphas: [14, 20], seeds: [0], resolution: 6, max_rounds: 2,
+              n_grains: 100}
+    alpha_c_study:
+      preps: [GG, RL, AV]
+      seeds: [0, 1, 2, 3]
+      resolution: 0.25
+      max_time: 1000
+      # the first bracket of every variant that gives none (around the transitions measured
+      # at N = 900: RL 16.75, AV 16.5, GG 24.5 deg, docs/prepare.md)
+      alphas: {GG: [22, 27], RL: [15, 19], AV: [15, 19]}
+      reference: h12
+      variants:
+        # alpha_c(h) (item 1): the paper's aspect h/L = 1/6 at every h (L = 6 h), so that only
+        # the thickness changes; N = h^2 phi / (a aspect) with a = 0.796 <d^2>, phi ~ 0.82
+        h8: {n_grains: 400, aspect: 0.1667,
+             alphas: {GG: [24, 30], RL: [16, 22], AV: [16, 22]}}
+        h12: {n_grains: 900, aspect: 0.1667}
+        h24: {n_grains: 3600, aspect: 0.1667,
+              alphas: {GG: [21, 25], RL: [14, 17], AV: [14, 17]}}
+        # h = 48 at L = 6 h is 14 400 grains (a GG layer ~10 min per layer): defined, not run
+        # here; h48_L2h is the cheaper box L ~ 2 h (4 800 grains)
+        h48: {n_grains: 14400, aspect: 0.1667,
+              alphas: {GG: [20, 24], RL: [13, 16], AV: [13, 16]}}
+        h48_L2h: {n_grains: 4800, aspect: 0.5,
+                  alphas: {GG: [20, 24], RL: [13, 16], AV: [13, 16]}}
+        # sensitivity (item 4), each one option changed from h12 (N = 900, h ~ 12); the time
+        # step follows the contact time (dt_over_tc fixed), so kn 1e5 costs 10x kn 1e3
+        kn1e4: {n_grains: 900, aspect: 0.1667, kn: 10000}
+        kn1e5: {n_grains: 900, aspect: 0.1667, kn: 100000}
+        e01: {n_grains: 900, aspect: 0.1667, restitution: 0.1}
+        e09: {n_grains: 900, aspect: 0.1667, restitution: 0.9}
+        ktkn025: {n_grains: 900, aspect: 0.1667, kt_over_kn: 0.25}
+        ktkn1: {n_grains: 900, aspect: 0.1667, kt_over_kn: 1.0}
+        # the base: centres 0.8 <d> apart (denser, smoother) or 1.3 (gaps up to 0.5 <d>);
+        # base discs 0.6 or 1.5 times the grains' size at the default spacing 1 <d>
+        base_sp08: {n_grains: 900, aspect: 0.1667, base_spacing: 0.8}
+        base_sp13: {n_grains: 900, aspect: 0.1667, base_spacing: 1.3}
+        base_d06: {n_grains: 900, aspect: 0.1667, base_d_scale: 0.6}
+        base_d15: {n_grains: 900, aspect: 0.1667, base_d_scale: 1.5}

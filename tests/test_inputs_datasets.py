@@ -51,6 +51,9 @@ def test_every_builder_writes_its_kind(stack, tmp_path):
     built["ElasticDirectAggregate"] = direct_aggregate([built["ElasticDirect"]], n_boot=5)
     built["Modes"] = modes_of(stack)
     built["ModesAggregate"] = modes_aggregate([built["Modes"]])
+    from incline.alpha_c_study.collect import scan_from_layers, study_dataset
+    built["AlphaCStudy"] = study_dataset([scan_from_layers("v", stack.attrs["prep"],
+                                                           [dict(stack.attrs)])])
     assert set(built) == set(KINDS)
     for kind, ds in built.items():
         assert ds.attrs["kind"] == kind

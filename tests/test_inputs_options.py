@@ -106,7 +106,12 @@ EXEMPT = {"fit": {"boot_levels"},   # tests/test_elastic_bootstrap.py: resamplin
           # the round functions, and a real scan through Snakemake)
           "alpha-c": {"state"},
           "alpha-c-round": {"previous", "prep", "round", "resolution", "grid", "max_alpha",
-                            "max_rounds"}}
+                            "max_rounds"},
+          # the alpha_c study's collect and figure: tests/test_alpha_c_study.py runs each
+          # option against the base run (test_collect_command_options_change_the_output,
+          # test_collect_command_refuses_on_one_line, test_figure_command)
+          "alpha-c-study": {"scan", "scans", "reference", "phi_angles", "resolution"},
+          "alpha-c-study-figure": {"name", "dpi"}}
 
 
 

@@ -29,6 +29,7 @@ SUBCOMMAND_MODULES = [
     "incline.micro.cli",
     "incline.workflow.cli",
     "incline.modes.cli",
+    "incline.alpha_c_study.cli",
 ]
 
 EXPECTED = (InputError, ValueError, OSError)   # reported on one line, exit status 2

@@ -49,6 +49,8 @@ class Param:
         """The allowed values, as the error messages and --help say them."""
         if self.choices is not None:
             return "one of " + ", ".join(map(str, self.choices))
+        if self.type is str:
+            return "a string"
         kind = "an integer" if self.type is int else "a finite number"
         if self.lo is not None and self.hi is not None:
             txt = (f"{'(' if self.lo_open else '['}{self._fmt(self.lo)}, {self._fmt(self.hi)}"
@@ -174,6 +176,11 @@ _TABLE = [
        "to divide the period)", lo=0.0, hi=10.0, lo_open=True),
     _p("base_d_scale", float, 1.0, "diameters of the fixed base discs over the grains' "
        "(drawn from the same distribution)", lo=0.0, hi=10.0, lo_open=True),
+    # --- the alpha_c study (incline alpha-c-study)
+    _p("phi_angles", int, 2, "phi of a scan: its static layers at this many lowest angles", lo=1),
+    _p("study_reference", str, None, "the variant the others are compared with (the "
+       "figure's sensitivity panels)"),
+    _p("study_resolution", float, None, "the scans' resolution, degrees (recorded)", **_POS),
     # --- the response (incline respond, respond-batch)
     _p("theta", float, 0.0, "overload angle from +n, degrees", lo=-90.0, hi=90.0),
     _p("loads", int, 12, "number of load points per layer", lo=1),

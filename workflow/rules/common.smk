@@ -168,11 +168,17 @@ def scan_state(prep, last=None):
     """(path, state) of round ``last`` of ``prep``'s alpha_c scan (incline alpha-c-round),
     or, ``last`` None, of its final round, the first that proposes no angles (waits for
     the scan's checkpoints, one per round)."""
+    return round_state(checkpoints.alpha_c_round, last, prep=prep)
+
+
+def round_state(checkpoint, last=None, **wildcards):
+    """scan_state for the scan whose rounds are ``checkpoint`` with ``wildcards`` (the
+    alpha_c scan's, or the alpha_c study's per variant)."""
     import json
 
     k = 0
     while True:
-        path = checkpoints.alpha_c_round.get(prep=prep, round=str(k)).output.state
+        path = checkpoint.get(round=str(k), **wildcards).output.state
         key = (path, os.path.getmtime(path))
         if key not in _SCAN_STATES:
             with open(path) as fh:

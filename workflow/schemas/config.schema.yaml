@@ -246,6 +246,81 @@ $defs:
             exclusiveMinimum: 0
             default: null
         default: {}
+      alpha_c_study:
+        description: >
+          the alpha_c study of issue 19 (docs/alpha_c.md; target `alpha_c_study`): for each
+          variant (a named set of `incline prepare` options, e.g. {n_grains: 900, aspect:
+          0.1667, kn: 10000}, with optionally its own `preps` and first bracket `alphas`)
+          and preparation, the adaptive scan of `alpha_c` (bracket, then bisect to
+          `resolution`) with every seed, at the variant's N and aspect (the scale's where
+          it gives none). A variant's options win over the scale's prepare_options, mu, kn
+          and the study's max_time. Results in results/<scale>/alpha_c_study/
+        type: object
+        additionalProperties: false
+        properties:
+          preps:
+            type: array
+            minItems: 1
+            uniqueItems: true
+            items: {type: string, enum: [GG, RL, AV]}
+            default: [GG, RL, AV]
+          alphas:
+            description: the first bracket, degrees (one list, or a mapping per preparation)
+            oneOf:
+              - $ref: "#/$defs/angle_list"
+              - type: object
+                additionalProperties: false
+                minProperties: 1
+                properties:
+                  GG: {$ref: "#/$defs/angle_list"}
+                  RL: {$ref: "#/$defs/angle_list"}
+                  AV: {$ref: "#/$defs/angle_list"}
+            default: {GG: [21, 27], RL: [13, 19], AV: [13, 19]}
+          seeds:
+            type: array
+            minItems: 1
+            uniqueItems: true
+            items: {type: integer, minimum: 0, exclusiveMaximum: 9223372036854775808}
+            default: [0, 1, 2, 3]
+          resolution:
+            description: degrees; bisection stops when the crossing is bracketed this closely
+            type: number
+            exclusiveMinimum: 0
+            default: 0.25
+          grid:
+            description: degrees; the scan's angles are multiples of it
+            type: number
+            exclusiveMinimum: 0
+            maximum: 5
+            default: 0.25
+          max_rounds: {type: integer, minimum: 1, maximum: 30, default: 10}
+          max_time:
+            description: max_time of the layers (a variant's own max_time wins)
+            type: number
+            exclusiveMinimum: 0
+            default: 1000
+          phi_angles:
+            description: phi of a scan is the mean over its static layers at this many lowest angles
+            type: integer
+            minimum: 1
+            default: 2
+          reference:
+            description: >
+              the variant the sensitivity variants are compared with (each variant that
+              changes one option from it gets a panel of the figure); null = the first
+            type: [string, "null"]
+            default: null
+          run:
+            description: the variants to run (null = all); the others stay defined
+            type: [array, "null"]
+            items: {type: string}
+            default: null
+          variants:
+            description: name -> options of `incline prepare` (plus n_grains, aspect, preps, alphas)
+            type: object
+            additionalProperties: {type: [object, "null"]}
+            default: {}
+        default: {}
       modes:
         description: >
           vibration modes of each static layer (incline modes, docs/modes.md): method full
@@ -326,6 +401,7 @@ properties:
   micro_epsilon: {$ref: "#/$defs/params/properties/micro_epsilon"}
   elastic_direct: {$ref: "#/$defs/params/properties/elastic_direct"}
   alpha_c: {$ref: "#/$defs/params/properties/alpha_c"}
+  alpha_c_study: {$ref: "#/$defs/params/properties/alpha_c_study"}
   modes: {$ref: "#/$defs/params/properties/modes"}
   figures: {$ref: "#/$defs/params/properties/figures"}
   resources: {$ref: "#/$defs/params/properties/resources"}

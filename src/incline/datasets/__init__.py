@@ -39,6 +39,7 @@ KINDS = {
     "Modes": "modes",
     "ElasticDirectAggregate": "elastic_direct_aggregate",
     "ElasticDirect": "elastic_direct",
+    "AlphaCStudy": "alpha_c_study",
 }
 
 

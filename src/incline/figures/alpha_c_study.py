@@ -1,0 +1,99 @@
+"""The alpha_c study's figure (issue 19), from an AlphaCStudy dataset
+(:mod:`incline.alpha_c_study.collect`).
+
+Top row: alpha_c (degrees) per preparation, the bars spanning the transition (from the last
+angle where every seed was static to the first where none was); bottom row: phi_bulk of the
+static layers at the scans' lowest angles, bars one standard error. First column: against the
+measured thickness h (<d>) for the *thickness* variants, those with the reference's options
+(only N and aspect differ); one further column per option that a variant alone changes from
+the reference (kn, restitution, kt/kn, base spacing, ...), the reference drawn at its own
+value. Variants that change several options at once are in the dataset, not in the figure.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from ._common import color, marker, plt
+
+SIZE = ("n_grains", "aspect")
+LABELS = {"kn": "kn (<m> g / <d>)", "restitution": "restitution e",
+          "kt_over_kn": "kt / kn", "base_spacing": "base spacing (<d>)",
+          "base_d_scale": "base disc diameter / grain's", "mu": "friction mu"}
+
+
+def groups(ds):
+    """(reference, thickness variants, {option: variants changing only it}) of ``ds``."""
+    variants = [str(v) for v in ds.variant.values]
+    ref = str(ds.attrs.get("reference") or "") or variants[0]
+    varied = str(ds.attrs.get("varied", "")).split()
+
+    def opt(k, v):
+        return ds[f"option_{k}"].sel(variant=v).values.item()
+
+    thick, sens = [], {}
+    for v in variants:
+        diff = [k for k in varied if str(opt(k, v)) != str(opt(k, ref))]
+        same_size = all(ds[k].sel(variant=v).item() == ds[k].sel(variant=ref).item() for k in SIZE)
+        if not diff:
+            thick.append(v)
+        elif len(diff) == 1 and same_size:
+            sens.setdefault(diff[0], [ref]).append(v)
+    return ref, thick, sens
+
+
+def _points(ax, ds, variants, x_of, y, err, prep, label):
+    xs, ys, lo, hi = [], [], [], []
+    for v in variants:
+        r = ds.sel(variant=v, prep=prep)
+        x, val = x_of(v), float(r[y])
+        if not (np.isfinite(x) and np.isfinite(val)):
+            continue
+        xs.append(x)
+        ys.append(val)
+        if err == "transition":
+            a, b = float(r["alpha_all_static"]), float(r["alpha_none_static"])
+            lo.append(val - a if np.isfinite(a) else 0.0)
+            hi.append(b - val if np.isfinite(b) else 0.0)
+        else:
+            e = float(r[err])
+            lo.append(e if np.isfinite(e) else 0.0)
+            hi.append(e if np.isfinite(e) else 0.0)
+    if xs:
+        order = np.argsort(xs)
+        ax.errorbar(np.array(xs)[order], np.array(ys)[order],
+                    yerr=[np.array(lo)[order], np.array(hi)[order]], color=color(prep),
+                    marker=marker(prep), ms=4, lw=1, capsize=2, label=label)
+
+
+def figure(ds):
+    """The figure (module docstring) as a matplotlib Figure."""
+    ref, thick, sens = groups(ds)
+    cols = ["h"] + sorted(sens)
+    fig, axes = plt.subplots(2, len(cols), figsize=(3.0 * len(cols), 5.0), squeeze=False,
+                             sharey="row")
+    preps = [str(p) for p in ds.prep.values]
+    for c, key in enumerate(cols):
+        if key == "h":
+            variants = thick
+            x_of = {p: (lambda v, p=p: float(ds["h"].sel(variant=v, prep=p))) for p in preps}
+            xlabel = "h (<d>)"
+        else:
+            variants = sens[key]
+            x_of = {p: (lambda v, k=key: float(ds[f"option_{k}"].sel(variant=v))) for p in preps}
+            xlabel = LABELS.get(key, key)
+        for p in preps:
+            _points(axes[0, c], ds, variants, x_of[p], "alpha_c", "transition", p, p)
+            _points(axes[1, c], ds, variants, x_of[p], "phi", "phi_se", p, p)
+        for r in (0, 1):
+            axes[r, c].set_xlabel(xlabel)
+            xs = [x_of[preps[0]](v) for v in variants]
+            xs = [x for x in xs if np.isfinite(x) and x > 0]
+            if key != "h" and xs and max(xs) / min(xs) >= 20:
+                axes[r, c].set_xscale("log")
+        title = "thickness" if key == "h" else f"{key} (reference {ref})"
+        axes[0, c].set_title(title)
+    axes[0, 0].set_ylabel("alpha_c (deg)")
+    axes[1, 0].set_ylabel("phi_bulk")
+    axes[0, 0].legend(loc="best")
+    fig.tight_layout()
+    return fig

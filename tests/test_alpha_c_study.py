@@ -1,0 +1,333 @@
+"""The alpha_c study (issue 19): its config read into each variant's options (and refused
+where wrong, naming the key), the collect on synthetic outcomes (alpha_c where the
+interpolation puts it, the transition's ends, phi and its standard error, a crossing
+recovered from a smooth static probability), the dataset's contract, its round trip through
+per-scan files, the command's options, the figure's panels, the DAG in dry run and a tiny real
+study through Snakemake."""
+from __future__ import annotations
+
+import copy
+import json
+import math
+
+import numpy as np
+import pytest
+
+from incline import cli
+from incline.alpha_c_study import resolve
+from incline.alpha_c_study.collect import scan_from_layers, scans_of, study_dataset
+from incline.datasets import DatasetError, check, read
+from incline.figures.alpha_c_study import figure, groups
+from incline.io import read_netcdf, write_netcdf
+from incline.prepare.alpha_c import scan_round
+
+from test_workflow import copy_workflow, job_counts, snakemake, snakemake_installed
+
+BASE_P = {"n_grains": 200, "aspect": 0.25, "mu": 0.5, "kn": 1000.0, "prepare_options": {},
+          "alpha_c_study": {"preps": ["RL", "AV"], "alphas": {"RL": [15, 19], "AV": [15, 19]},
+                            "seeds": [0, 1], "max_time": 1000.0, "run": None,
+                            "reference": None, "variants": {}}}
+
+
+def P_with(variants, **study):
+    P = copy.deepcopy(BASE_P)
+    P["alpha_c_study"]["variants"] = variants
+    P["alpha_c_study"].update(study)
+    return P
+
+
+def test_resolve_merges_the_options_of_a_variant():
+    """A variant's options win over the study's max_time, the scale's prepare_options, mu,
+    kn, N and aspect; its own preps and bracket replace the study's."""
+    P = P_with({"a": {"n_grains": 400, "kn": 1e4, "alphas": [10, 20], "preps": ["RL"]},
+                "b": None}, run=None)
+    P["prepare_options"] = {"restitution": 0.3, "max_time": 50.0}
+    out = resolve(P)
+    assert out["a"]["preps"] == ["RL"] and out["a"]["alphas"] == {"RL": ["10", "20"]}
+    assert out["a"]["options"] == {"n_grains": 400, "aspect": 0.25, "mu": 0.5, "kn": 1e4,
+                                   "restitution": 0.3, "max_time": 1000.0}
+    assert out["b"]["preps"] == ["RL", "AV"] and out["b"]["alphas"]["AV"] == ["15", "19"]
+    assert out["b"]["options"]["n_grains"] == 200
+    assert list(resolve(P_with({"a": {}, "b": {}}, run=["b"]))) == ["b"]
+
+
+@pytest.mark.parametrize("variants, study, message", [
+    ({"a": {"kn_x": 1}}, {}, r"variants\.a: unknown option\(s\) \['kn_x'\]"),
+    ({"a": {"restitution": 1.5}}, {}, r"variants\.a \(RL\).*restitution"),
+    ({"a": {"n_grains": 30}}, {}, r"variants\.a \(RL\).*at least 4"),
+    ({"a": {"base_spacing": 3.0}}, {}, r"variants\.a \(RL\).*base_spacing"),
+    ({"a": {}}, {"run": ["zz"]}, r"alpha_c_study\.run: unknown variant\(s\) \['zz'\]"),
+    ({"a": {}}, {"reference": "zz"}, r"alpha_c_study\.reference: 'zz'"),
+    ({"a/b": {}}, {}, r"a variant's name"),
+])
+def test_resolve_refuses_a_bad_variant(variants, study, message):
+    with pytest.raises(ValueError, match=message):
+        resolve(P_with(variants, **study))
+
+
+def layer_attrs(alpha, seed, outcome, h=12.0, phi=0.83, prep="RL", n_grains=900, **options):
+    a = {"alpha": float(alpha), "seed": seed, "outcome": outcome, "h": h, "phi_bulk": phi,
+         "prep": prep, "n_grains": n_grains, "prep_aspect": 0.1667, "L": 72.3,
+         "prep_kn": 1000.0, "prep_restitution": 0.5, "prep_kt_over_kn": 0.5, "prep_mu": 0.5,
+         "prep_base_spacing": 1.0, "prep_base_d_scale": 1.0, "prep_dt_over_tc": 0.02,
+         "prep_max_time": 1000.0}
+    a.update({f"prep_{k}": v for k, v in options.items()})
+    return a
+
+
+def synthetic_scan(fractions, seeds=4, variant="v", prep="RL", **kw):
+    """Layers with the static fractions ``fractions`` {alpha: f}; phi of seed s at angle a is
+    0.80 + 0.01 s + 0.001 a, h 10 + 0.1 s."""
+    layers = []
+    for a, f in fractions.items():
+        n = round(f * seeds)
+        for s in range(seeds):
+            layers.append(layer_attrs(a, s, "static" if s < n else "flowing", h=10 + 0.1 * s,
+                                      phi=0.80 + 0.01 * s + 0.001 * a, prep=prep, **kw))
+    return scan_from_layers(variant, prep, layers, {"status": "converged", "round": 3})
+
+
+def test_collect_gives_the_interpolated_alpha_c_and_the_transition():
+    """f = 1, 3/4, 1/4, 0 at 15, 16, 16.5, 17: the crossing of 1/2 between 16 and 16.5 is at
+    16.25; the transition runs from 15 (last all static) to 17 (first none), width 2; phi is
+    the mean over the static layers at the two lowest angles (15: seeds 0-3; 16: seeds 0-2),
+    h over every static layer."""
+    ds = study_dataset([synthetic_scan({15: 1.0, 16: 0.75, 16.5: 0.25, 17: 0.0})])
+    r = ds.sel(variant="v", prep="RL")
+    assert float(r.alpha_c) == pytest.approx(16.25)
+    assert float(r.transition_width) == pytest.approx(2.0)
+    assert float(r.alpha_all_static) == 15.0 and float(r.alpha_none_static) == 17.0
+    phis = [0.80 + 0.01 * s + 0.015 for s in range(4)] + [0.80 + 0.01 * s + 0.016 for s in range(3)]
+    assert float(r.phi) == pytest.approx(np.mean(phis))
+    assert float(r.phi_se) == pytest.approx(np.std(phis, ddof=1) / math.sqrt(7))
+    assert int(r.phi_n) == 7 and float(r.phi_alpha_max) == 16.0
+    hs = [10 + 0.1 * s for s in range(4)] + [10 + 0.1 * s for s in range(3)] + [10.0]
+    assert float(r.h) == pytest.approx(np.mean(hs))
+    np.testing.assert_allclose(r.static_fraction.values, [1, 0.75, 0.25, 0])
+    assert str(r.scan_status.values) == "converged" and int(r.scan_rounds) == 4
+    check(ds, "AlphaCStudy")
+
+
+def test_collect_recovers_a_smooth_transition():
+    """Outcomes drawn with P(static) = 1 / (1 + exp((alpha - 17.3) / 0.3)), 400 seeds per
+    angle every 0.25 deg: the interpolated crossing of 1/2 lies within 0.05 deg of 17.3 (its
+    statistical error there is about sqrt(1/4 / 400) / |f'| = 0.025 / 0.83 = 0.03 deg)."""
+    rng = np.random.default_rng(0)
+    layers = []
+    for a in np.arange(15.0, 19.51, 0.25):
+        p = 1.0 / (1.0 + math.exp((a - 17.3) / 0.3))
+        for s in range(400):
+            layers.append(layer_attrs(a, s, "static" if rng.random() < p else "flowing"))
+    ds = study_dataset([scan_from_layers("v", "RL", layers)])
+    assert abs(float(ds.alpha_c.sel(variant="v", prep="RL")) - 17.3) < 0.05
+
+
+def test_the_scan_and_the_collect_agree():
+    """The adaptive rounds (scan_round, driven by seeds that each stop below their own
+    threshold 16.1 + 0.2 s) and the collect of their layers give the same alpha_c, within the
+    requested resolution of the seeds' median threshold (16.4)."""
+    thresholds = [16.1 + 0.2 * s for s in range(4)]
+    state, angles, layers, k = None, [15.0, 19.0], [], 0
+    while angles:
+        rows = [(a, s, "static" if a < t else "flowing") for a in angles
+                for s, t in enumerate(thresholds)]
+        layers += [layer_attrs(a, s, o) for a, s, o in rows]
+        state = scan_round(state, rows, prep="RL", round_index=k, resolution=0.25, grid=0.25)
+        angles, k = state["next"], k + 1
+    ds = study_dataset([scan_from_layers("v", "RL", layers, state)])
+    ac = float(ds.alpha_c.sel(variant="v", prep="RL"))
+    assert ac == pytest.approx(state["alpha_c"])
+    assert abs(ac - np.median(thresholds)) <= 0.25
+
+
+def test_options_varied_between_variants_and_round_trip(tmp_path):
+    """option_<name> for the item-4 parameters and whatever the variants vary; the dataset
+    written per scan and collected again is the same; a bad value breaks the contract."""
+    a = synthetic_scan({15: 1.0, 17: 0.0}, variant="ref")
+    b = synthetic_scan({15: 1.0, 16: 0.5, 17: 0.0}, variant="kn", kn=1e4)
+    c = synthetic_scan({15: 1.0, 18: 0.0}, variant="sp", base_spacing=1.3, gg_scheme="full")
+    ds = study_dataset([a, b, c], reference="ref")
+    assert ds.attrs["varied"] == "base_spacing gg_scheme kn"
+    np.testing.assert_array_equal(ds.option_kn.values, [1e3, 1e4, 1e3])
+    assert list(ds.option_gg_scheme.values) == ["None", "None", "full"]
+    assert np.isnan(ds.static_fraction.sel(variant="ref", alpha=16.0, prep="RL"))
+    ref, thick, sens = groups(ds)
+    assert ref == "ref" and thick == ["ref"] and sens == {"kn": ["ref", "kn"]}  # sp: two options
+    paths = []
+    for s in (a, b, c):
+        paths.append(write_netcdf(study_dataset([s]), tmp_path / f"{s['variant']}.nc"))
+    again = study_dataset([x for p in paths for x in scans_of(read(p, "AlphaCStudy"))],
+                          reference="ref")
+    for v in ds.data_vars:
+        assert ds[v].equals(again[v]), v
+    bad = ds.copy(deep=True)
+    bad["phi"][0, 0] = 1.2
+    with pytest.raises(DatasetError, match="phi outside"):
+        check(bad, "AlphaCStudy")
+    bad = ds.copy(deep=True)
+    bad["alpha_c"][0, 0] = 18.0
+    with pytest.raises(DatasetError, match="outside its transition"):
+        check(bad, "AlphaCStudy")
+
+
+def test_thickness_variants_and_figure(tmp_path):
+    """Variants changing only N and aspect are the thickness series; the figure has the h
+    column and one per single-option variant, and is written as PNG and PDF."""
+    scans = [synthetic_scan({18: 1.0, 20: 0.0}, variant="h8", n_grains=400),
+             synthetic_scan({16: 1.0, 17: 0.0}, variant="h12"),
+             synthetic_scan({16: 1.0, 18: 0.0}, variant="e09", restitution=0.9),
+             synthetic_scan({16: 1.0, 18: 0.0}, variant="e09", prep="AV", restitution=0.9)]
+    ds = study_dataset(scans, reference="h12")
+    ref, thick, sens = groups(ds)
+    assert thick == ["h8", "h12"] and sens == {"restitution": ["h12", "e09"]}
+    fig = figure(ds)
+    assert len(fig.axes) == 4
+    from incline.figures._common import save
+    for p in save(fig, tmp_path, "f"):
+        assert p.stat().st_size > 1000
+
+
+def test_refusals():
+    with pytest.raises(ValueError, match="given twice"):
+        study_dataset([synthetic_scan({15: 1.0}), synthetic_scan({15: 1.0})])
+    with pytest.raises(ValueError, match="reference 'x'"):
+        study_dataset([synthetic_scan({15: 1.0})], reference="x")
+    with pytest.raises(ValueError, match="differ in"):
+        scan_from_layers("v", "RL", [layer_attrs(15, 0, "static"),
+                                     layer_attrs(16, 0, "static", kn=2e3)])
+    with pytest.raises(ValueError, match="a layer of AV given as RL"):
+        scan_from_layers("v", "RL", [layer_attrs(15, 0, "static", prep="AV")])
+
+
+# ------------------------------------------------------------------ the commands
+@pytest.fixture(scope="module")
+def layer_files(tmp_path_factory):
+    """One real static layer (RL, N = 60) and copies of it standing for a scan's other
+    layers (their attributes changed: the collect reads only attributes)."""
+    from incline.prepare.api import prepare_to_file
+    from incline.prepare.settings import PrepareConfig
+    d = tmp_path_factory.mktemp("acs")
+    cfg = PrepareConfig(prep="RL", alpha=10.0, n_grains=60, seed=0, aspect=0.5, max_time=100.0)
+    base = read_netcdf(prepare_to_file(cfg, d / "l.nc"))
+    files = []
+    for a, s, o in [(10, 0, "static"), (10, 1, "static"), (14, 0, "static"), (14, 1, "flowing"),
+                    (18, 0, "flowing"), (18, 1, "flowing")]:
+        lay = base.copy()
+        lay.attrs.update(alpha=float(a), seed=s, outcome=o)
+        files.append(str(write_netcdf(lay, d / f"a{a}s{s}.nc")))
+    state = d / "state.json"
+    state.write_text(json.dumps({"status": "converged", "round": 1}))
+    return files, str(state), d
+
+
+@pytest.mark.parametrize("extra", [["--reference", "v"], ["--phi-angles", "1"],
+                                   ["--resolution", "0.5"], ["--scan", "w", "RL", "{f0}"],
+                                   ["--scans", "{other}"]])
+def test_collect_command_options_change_the_output(extra, layer_files, tmp_path, capsys):
+    files, state, d = layer_files
+    other = tmp_path / "other.nc"
+    assert cli.main(["alpha-c-study", "--scan", "z", "RL", files[0], "--out", str(other)]) == 0
+    base = ["alpha-c-study", "--scan", "v", "RL", state, *files]
+    extra = [e.format(f0=files[0], other=other) for e in extra]
+    assert cli.main(base + ["--out", str(tmp_path / "a.nc")]) == 0
+    assert cli.main(base + extra + ["--out", str(tmp_path / "b.nc")]) == 0
+    a, b = read(tmp_path / "a.nc", "AlphaCStudy"), read(tmp_path / "b.nc", "AlphaCStudy")
+    assert not a.identical(b)
+    r = a.sel(variant="v", prep="RL")
+    assert float(r.alpha_c) == pytest.approx(14.0)  # f = 1, 1/2, 0 at 10, 14, 18
+    assert str(r.scan_status.values) == "converged" and int(r.scan_rounds) == 2
+    assert "v RL: N = 60" in capsys.readouterr().out
+
+
+def test_collect_command_refuses_on_one_line(layer_files, tmp_path, capsys):
+    files, _, _ = layer_files
+    assert cli.main(["alpha-c-study", "--scan", "v", "AV", files[0],
+                     "--out", str(tmp_path / "o.nc")]) == 2
+    assert cli.main(["alpha-c-study", "--out", str(tmp_path / "o.nc")]) == 2
+    assert cli.main(["alpha-c-study", "--scan", "v", "RL", files[0], "--phi-angles", "0",
+                     "--out", str(tmp_path / "o.nc")]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) >= 3 and all("Traceback" not in e for e in err)
+    assert "a layer of RL given as AV" in err[0] and "--scan or --scans" in err[1]
+    assert "--phi-angles" in err[-1]
+
+
+def test_figure_command(layer_files, tmp_path):
+    files, state, _ = layer_files
+    study = tmp_path / "s.nc"
+    assert cli.main(["alpha-c-study", "--scan", "v", "RL", state, *files, "--out", str(study)]) == 0
+    assert cli.main(["alpha-c-study-figure", str(study), "--outdir", str(tmp_path / "f"),
+                     "--dpi", "60"]) == 0
+    small = (tmp_path / "f" / "alpha_c_study.png").stat().st_size
+    assert cli.main(["alpha-c-study-figure", str(study), "--outdir", str(tmp_path / "f"),
+                     "--name", "big", "--dpi", "200"]) == 0
+    assert (tmp_path / "f" / "big.png").stat().st_size > small
+    assert (tmp_path / "f" / "big.pdf").exists()
+
+
+# ------------------------------------------------------------------ the workflow
+SUBSET = "alpha_c_study={preps: [RL, AV], run: [h8, h12, kn1e4]}"
+
+
+@pytest.mark.usefixtures(snakemake_installed.__name__)
+def test_dry_run_starts_every_scan(tmp_path):
+    """scale=alpha_c, 3 variants x 2 preparations: round 0 of each scan (2 angles x 4 seeds)
+    is in the DAG at once (the scans run in parallel); the later rounds wait; the study's
+    shell commands carry each variant's options."""
+    wf = copy_workflow(tmp_path)
+    out = snakemake(wf, "-n", "-p", "--cores", "2", "--config", "scale=alpha_c", SUBSET,
+                    "--", "alpha_c_study")
+    text = out.stdout + out.stderr
+    counts = job_counts(text)
+    assert counts["study_prepare"] == 3 * 2 * 2 * 4
+    assert counts["study_round"] == 6 and counts["study_scan"] == 6
+    assert counts["alpha_c_study_collect"] == 1 and counts["alpha_c_study_figure"] == 1
+    assert "--kn 10000 " in text and "layers/kn1e4/AV/alpha15/seed3.nc" in text
+    assert "--n-grains 400 " in text and "layers/h8/RL/alpha22/seed0.nc" in text
+
+
+@pytest.mark.usefixtures(snakemake_installed.__name__)
+def test_bad_variant_refused_before_any_job(tmp_path):
+    wf = copy_workflow(tmp_path)
+    out = snakemake(wf, "-n", "--cores", "2", "--config", "scale=alpha_c",
+                    "alpha_c_study={variants: {h8: {kt_over_kn: 20}}}", "--", "alpha_c_study",
+                    check=False)
+    assert out.returncode != 0
+    assert "alpha_c_study.variants.h8 (GG)" in out.stdout + out.stderr
+    assert "kt_over_kn" in out.stdout + out.stderr
+
+
+TINY = ("alpha_c_study={preps: [RL], seeds: [0], resolution: 16, max_rounds: 3,"
+        " max_time: 60, alphas: [5, 35], reference: a, run: [a, b],"
+        " variants: {a: {n_grains: 60, aspect: 0.5}, b: {n_grains: 60, aspect: 0.5,"
+        " restitution: 0.2}}}")
+
+
+@pytest.mark.slow
+@pytest.mark.usefixtures(snakemake_installed.__name__)
+def test_tiny_study_runs_end_to_end(tmp_path):
+    """Two variants (RL, N = 60), 1 seed, 16 deg resolution: each scan's rounds, its layers
+    with the variant's options, the study's dataset agreeing with the rounds' states, the
+    figure; a second run has nothing to do."""
+    wf = copy_workflow(tmp_path)
+    snakemake(wf, "--cores", "2", "--config", "scale=alpha_c", TINY, "--", "alpha_c_study")
+    acs = wf / "results/alpha_c/alpha_c_study"
+    ds = read(acs / "study.nc", "AlphaCStudy")
+    assert list(ds.variant.values) == ["a", "b"] and ds.attrs["varied"] == "restitution"
+    for v, e in (("a", 0.5), ("b", 0.2)):
+        rounds = sorted(acs.glob(f"rounds/{v}/RL/round*.json"), key=lambda p: int(p.stem[5:]))
+        state = json.loads(rounds[-1].read_text())
+        assert state["next"] == []
+        r = ds.sel(variant=v, prep="RL")
+        assert str(r.scan_status.values) == state["status"]
+        n = sum(c[1] for c in state["counts"].values())
+        assert float(r.n_runs.sum()) == n == len(list(acs.glob(f"layers/{v}/RL/alpha*/seed*.nc")))
+        if state["alpha_c"] is not None:
+            assert float(r.alpha_c) == pytest.approx(state["alpha_c"])
+        lay = read_netcdf(next(acs.glob(f"layers/{v}/RL/alpha*/seed0.nc")))
+        assert lay.attrs["prep_restitution"] == e and lay.attrs["n_grains"] == 60
+        assert lay.attrs["prep_max_time"] == 60
+    assert (acs / "figures/alpha_c_study.png").exists()
+    again = snakemake(wf, "-n", "--cores", "2", "--config", "scale=alpha_c", TINY, "--",
+                      "alpha_c_study")
+    assert "Nothing to be done" in again.stdout + again.stderr
