@@ -25,7 +25,7 @@ from test_workflow import copy_workflow, job_counts, snakemake, snakemake_instal
 
 BASE_P = {"n_grains": 200, "aspect": 0.25, "mu": 0.5, "kn": 1000.0, "prepare_options": {},
           "alpha_c_study": {"preps": ["RL", "AV"], "alphas": {"RL": [15, 19], "AV": [15, 19]},
-                            "seeds": [0, 1], "max_time": 1000.0, "run": None,
+                            "seeds": [0, 1], "max_time": 1000.0, "run": None, "resolution": 0.25,
                             "reference": None, "variants": {}}}
 
 
@@ -39,13 +39,14 @@ def P_with(variants, **study):
 def test_resolve_merges_the_options_of_a_variant():
     """A variant's options win over the study's max_time, the scale's prepare_options, mu,
     kn, N and aspect; its own preps and bracket replace the study's."""
-    P = P_with({"a": {"n_grains": 400, "kn": 1e4, "alphas": [10, 20], "preps": ["RL"]},
-                "b": None}, run=None)
+    P = P_with({"a": {"n_grains": 400, "kn": 1e4, "alphas": [10, 20], "preps": ["RL"],
+                      "resolution": 0.5}, "b": None}, run=None)
     P["prepare_options"] = {"restitution": 0.3, "max_time": 50.0}
     out = resolve(P)
     assert out["a"]["preps"] == ["RL"] and out["a"]["alphas"] == {"RL": ["10", "20"]}
     assert out["a"]["options"] == {"n_grains": 400, "aspect": 0.25, "mu": 0.5, "kn": 1e4,
                                    "restitution": 0.3, "max_time": 1000.0}
+    assert out["a"]["resolution"] == 0.5 and out["b"]["resolution"] == 0.25
     assert out["b"]["preps"] == ["RL", "AV"] and out["b"]["alphas"]["AV"] == ["15", "19"]
     assert out["b"]["options"]["n_grains"] == 200
     assert list(resolve(P_with({"a": {}, "b": {}}, run=["b"]))) == ["b"]
@@ -59,6 +60,7 @@ def test_resolve_merges_the_options_of_a_variant():
     ({"a": {}}, {"run": ["zz"]}, r"alpha_c_study\.run: unknown variant\(s\) \['zz'\]"),
     ({"a": {}}, {"reference": "zz"}, r"alpha_c_study\.reference: 'zz'"),
     ({"a/b": {}}, {}, r"a variant's name"),
+    ({"a": {"resolution": -1}}, {}, r"variants\.a\.resolution = -1"),
 ])
 def test_resolve_refuses_a_bad_variant(variants, study, message):
     with pytest.raises(ValueError, match=message):

@@ -180,7 +180,8 @@ _TABLE = [
     _p("phi_angles", int, 2, "phi of a scan: its static layers at this many lowest angles", lo=1),
     _p("study_reference", str, None, "the variant the others are compared with (the "
        "figure's sensitivity panels)"),
-    _p("study_resolution", float, None, "the scans' resolution, degrees (recorded)", **_POS),
+    _p("study_resolution", float, None, "the --scan groups' resolution, degrees (recorded)",
+       **_POS),
     # --- the response (incline respond, respond-batch)
     _p("theta", float, 0.0, "overload angle from +n, degrees", lo=-90.0, hi=90.0),
     _p("loads", int, 12, "number of load points per layer", lo=1),

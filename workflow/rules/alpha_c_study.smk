@@ -46,7 +46,9 @@ checkpoint study_round:
     params:
         layers=lambda wildcards, input: named(input, "layers"),
         previous=lambda wildcards, input: named(input, "previous", flag="--previous"),
-        options=cli_options({k: STUDY[k] for k in ("resolution", "grid", "max_rounds")}),
+        options=lambda wildcards: cli_options({
+            "resolution": STUDY_VARIANTS[wildcards.variant]["resolution"],
+            "grid": STUDY["grid"], "max_rounds": STUDY["max_rounds"]}),
     shell:
         "incline alpha-c-round {params.layers} --prep {wildcards.prep}"
         " --round {wildcards.round} {params.previous} {params.options}"
@@ -70,7 +72,9 @@ rule study_scan:
         files=lambda wildcards, input: " ".join(
             [named(input, "state"), named(input, "layers")] if "state" in input.keys()
             else list(input)),
-        options=cli_options({"phi_angles": STUDY["phi_angles"], "resolution": STUDY["resolution"]}),
+        options=lambda wildcards: cli_options({
+            "phi_angles": STUDY["phi_angles"],
+            "resolution": STUDY_VARIANTS[wildcards.variant]["resolution"]}),
     shell:
         "incline alpha-c-study --scan {wildcards.variant} {wildcards.prep} {params.files}"
         " {params.options} --out {output.scan} > {log} 2>&1"
@@ -90,8 +94,7 @@ rule alpha_c_study_collect:
         mem_mb=resource("alpha_c", "mem_mb"),
         runtime=resource("alpha_c", "runtime"),
     params:
-        options=cli_options({"phi_angles": STUDY["phi_angles"], "resolution": STUDY["resolution"],
-                             "reference": STUDY["reference"]}),
+        options=cli_options({"phi_angles": STUDY["phi_angles"], "reference": STUDY["reference"]}),
     shell:
         "incline alpha-c-study --scans {input.scans} {params.options}"
         " --out {output.study} > {log} 2>&1"

@@ -316,7 +316,7 @@ $defs:
             items: {type: string}
             default: null
           variants:
-            description: name -> options of `incline prepare` (plus n_grains, aspect, preps, alphas)
+            description: name -> options of `incline prepare` (plus n_grains, aspect, and its own preps, alphas, resolution)
             type: object
             additionalProperties: {type: [object, "null"]}
             default: {}

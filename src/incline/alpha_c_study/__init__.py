@@ -22,14 +22,14 @@ from __future__ import annotations
 import re
 
 #: variant keys that are not options of ``incline prepare``
-STUDY_KEYS = ("preps", "alphas")
+STUDY_KEYS = ("preps", "alphas", "resolution")
 #: a variant's name becomes a path component and a wildcard
 VARIANT_NAME = re.compile(r"[A-Za-z0-9][A-Za-z0-9_-]*")
 
 
 def resolve(P: dict) -> dict:
-    """{variant: {"preps": [...], "alphas": {prep: [alpha wildcard, ...]}, "options":
-    {prepare option: value}}} of the resolved scale ``P``'s ``alpha_c_study`` section, for
+    """{variant: {"preps": [...], "alphas": {prep: [alpha wildcard, ...]}, "resolution": deg,
+    "options": {prepare option: value}}} of the resolved scale ``P``'s ``alpha_c_study`` section, for
     the variants it runs (``run``, or every variant). A variant's options are, in order of
     precedence: its own, the study's ``max_time``, the scale's ``prepare_options``, ``mu``,
     ``kn``, ``n_grains`` and ``aspect``. Raises ValueError naming the key."""
@@ -63,6 +63,9 @@ def resolve(P: dict) -> dict:
                              f"{sorted(fields)}")
         preps = list(v.pop("preps", None) or study["preps"])
         alphas = alphas_by_prep(v.pop("alphas", None) or study["alphas"], preps)
+        resolution = v.pop("resolution", None) or study["resolution"]
+        if not (isinstance(resolution, (int, float)) and 0 < resolution <= 45):
+            raise ValueError(f"{where}.resolution = {resolution!r}: a number in (0, 45] degrees")
         opts = {"n_grains": P["n_grains"], "aspect": P["aspect"], "mu": P["mu"], "kn": P["kn"]}
         opts.update(P["prepare_options"])
         opts["max_time"] = study["max_time"]
@@ -76,5 +79,6 @@ def resolve(P: dict) -> dict:
                 cfg.validate()
             except ValueError as exc:
                 raise ValueError(f"{where} ({prep}): {exc}") from None
-        out[name] = {"preps": preps, "alphas": alphas, "options": opts}
+        out[name] = {"preps": preps, "alphas": alphas, "resolution": float(resolution),
+                     "options": opts}
     return out

@@ -25,11 +25,10 @@ def _collect(args):
                 state = json.load(fh)
             files = files[1:]
         scans.append(scan_from_layers(variant, prep, [read_attrs(p, "Layer") for p in files],
-                                      state))
+                                      state, args.resolution))
     for path in args.scans or []:
         scans.extend(scans_of(read(path, "AlphaCStudy")))
-    ds = study_dataset(scans, reference=args.reference, phi_angles=args.phi_angles,
-                       resolution=args.resolution)
+    ds = study_dataset(scans, reference=args.reference, phi_angles=args.phi_angles)
     write_netcdf(ds, args.out)
     for v in ds.variant.values:
         for p in ds.prep.values:

@@ -90,10 +90,11 @@ _SCALARS = {
 LAYER_FIELDS = ("alpha", "seed", "outcome", "h", "phi_bulk")
 
 
-def scan_from_layers(variant, prep, layers, state=None):
+def scan_from_layers(variant, prep, layers, state=None, resolution=None):
     """One scan (the input of :func:`study_dataset`) from its layers' attributes (Layer
     files) and its last round state: its layers' outcomes, and its options (every
-    ``prep_<name>`` attribute, with n_grains, aspect and L), which all its layers must share."""
+    ``prep_<name>`` attribute, with n_grains, aspect and L), which all its layers must share;
+    ``resolution``: the scan's (degrees), recorded."""
     if not layers:
         raise ValueError(f"alpha-c-study: variant {variant} prep {prep} has no layer")
     options = None
@@ -117,7 +118,8 @@ def scan_from_layers(variant, prep, layers, state=None):
         rows.append({k: _plain(a.get(k, -1 if k == "seed" else math.nan)) for k in LAYER_FIELDS})
     return {"variant": variant, "prep": prep, "options": options, "layers": rows,
             "status": "" if state is None else str(state["status"]),
-            "rounds": -1 if state is None else int(state["round"]) + 1}
+            "rounds": -1 if state is None else int(state["round"]) + 1,
+            "resolution": math.nan if resolution is None else float(resolution)}
 
 
 def _plain(v):
@@ -141,11 +143,12 @@ def scans_of(ds):
                     for i in np.flatnonzero(sel)]
             r = ds.sel(variant=v, prep=p)
             out.append({"variant": str(v), "prep": str(p), "options": options, "layers": rows,
-                        "status": str(r["scan_status"].values), "rounds": int(r["scan_rounds"])})
+                        "status": str(r["scan_status"].values), "rounds": int(r["scan_rounds"]),
+                        "resolution": float(ds["resolution"].sel(variant=v))})
     return out
 
 
-def study_dataset(scans, *, reference=None, phi_angles=2, resolution=None) -> xr.Dataset:
+def study_dataset(scans, *, reference=None, phi_angles=2) -> xr.Dataset:
     """The AlphaCStudy dataset (module docstring) of ``scans`` (:func:`scan_from_layers`,
     :func:`scans_of`). ``reference``: the variant the others are compared with."""
     import json
@@ -158,11 +161,12 @@ def study_dataset(scans, *, reference=None, phi_angles=2, resolution=None) -> xr
     if reference is not None and reference not in variants:
         raise ValueError(f"alpha-c-study: reference {reference!r} is not among the variants "
                          f"{variants}")
-    done, options = {}, {}
+    done, options, resolution = {}, {}, {}
     for s in scans:
         key = (s["variant"], s["prep"])
         if key in done:
             raise ValueError(f"alpha-c-study: variant {key[0]} prep {key[1]} given twice")
+        resolution.setdefault(s["variant"], s.get("resolution", math.nan))
         got = options.setdefault(s["variant"], s["options"])
         diff = sorted(k for k in set(got) | set(s["options"])
                       if str(got.get(k)) != str(s["options"].get(k))
@@ -213,9 +217,10 @@ def study_dataset(scans, *, reference=None, phi_angles=2, resolution=None) -> xr
     ds["options_json"] = ("variant", np.array([json.dumps(options[v], sort_keys=True)
                                                for v in variants], dtype=str),
                           {"long_name": "the variant's prepare options (JSON), from its layers"})
+    ds["resolution"] = ("variant", np.array([resolution[v] for v in variants], float),
+                        attrs("degree", "resolution the variant's scans were asked for"))
     _variant_options(ds, options, variants)
-    ds.attrs.update(reference=reference or "", phi_angles=int(phi_angles),
-                    resolution=math.nan if resolution is None else float(resolution))
+    ds.attrs.update(reference=reference or "", phi_angles=int(phi_angles))
     return stamp(ds, "AlphaCStudy")
 
 

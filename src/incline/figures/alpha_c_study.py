@@ -88,12 +88,17 @@ def figure(ds):
             axes[r, c].set_xlabel(xlabel)
             xs = [x_of[preps[0]](v) for v in variants]
             xs = [x for x in xs if np.isfinite(x) and x > 0]
-            if key != "h" and xs and max(xs) / min(xs) >= 20:
+            if key != "h" and xs and max(xs) / min(xs) >= 10:
                 axes[r, c].set_xscale("log")
         title = "thickness" if key == "h" else f"{key} (reference {ref})"
         axes[0, c].set_title(title)
     axes[0, 0].set_ylabel("alpha_c (deg)")
     axes[1, 0].set_ylabel("phi_bulk")
-    axes[0, 0].legend(loc="best")
+    handles = {}
+    for ax in axes[0]:
+        for h, lab in zip(*ax.get_legend_handles_labels()):
+            handles.setdefault(lab, h)
+    if handles:
+        axes[0, 0].legend(handles.values(), handles.keys(), loc="best")
     fig.tight_layout()
     return fig
