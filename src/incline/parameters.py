@@ -49,6 +49,8 @@ class Param:
         """The allowed values, as the error messages and --help say them."""
         if self.choices is not None:
             return "one of " + ", ".join(map(str, self.choices))
+        if self.type is str:
+            return "a string"
         kind = "an integer" if self.type is int else "a finite number"
         if self.lo is not None and self.hi is not None:
             txt = (f"{'(' if self.lo_open else '['}{self._fmt(self.lo)}, {self._fmt(self.hi)}"
@@ -181,6 +183,17 @@ _TABLE = [
        choices=("damp_release", "zero_velocities", "until_static")),
     _p("av_quench_gamma", float, 0.0, "AV: damping rate of the arrest, sqrt(g/<d>) (0: gamma_relax)",
        **_NONNEG),
+    # --- the roughness of the base (prepare/box.py, dem/grains.py substrate)
+    _p("base_spacing", float, 1.0, "spacing of the fixed base discs' centres, <d> (rounded "
+       "to divide the period)", lo=0.0, hi=10.0, lo_open=True),
+    _p("base_d_scale", float, 1.0, "diameters of the fixed base discs over the grains' "
+       "(drawn from the same distribution)", lo=0.0, hi=10.0, lo_open=True),
+    # --- the alpha_c study (incline alpha-c-study)
+    _p("phi_angles", int, 2, "phi of a scan: its static layers at this many lowest angles", lo=1),
+    _p("study_reference", str, None, "the variant the others are compared with (the "
+       "figure's sensitivity panels)"),
+    _p("study_resolution", float, None, "the --scan groups' resolution, degrees (recorded)",
+       **_POS),
     # --- the response (incline respond, respond-batch)
     _p("theta", float, 0.0, "overload angle from +n, degrees", lo=-90.0, hi=90.0),
     _p("loads", int, 12, "number of load points per layer", lo=1),
