@@ -49,6 +49,8 @@ class Param:
         """The allowed values, as the error messages and --help say them."""
         if self.choices is not None:
             return "one of " + ", ".join(map(str, self.choices))
+        if self.type is str:
+            return "a string"
         kind = "an integer" if self.type is int else "a finite number"
         if self.lo is not None and self.hi is not None:
             txt = (f"{'(' if self.lo_open else '['}{self._fmt(self.lo)}, {self._fmt(self.hi)}"
@@ -139,6 +141,9 @@ _TABLE = [
        lo=0.0, hi=1.0, lo_open=True),
     _p("dt_over_tc", float, C.DEFAULT_DT_OVER_TC, "time step over the binary contact duration",
        lo=0.0, hi=0.2, lo_open=True),
+    # rolling resistance (issue 19 item 5): off at 0; see docs/dem.md "Rolling resistance"
+    _p("rolling_friction", float, 0.0, "rolling friction mu_r: rolling moment limited by "
+       "mu_r R_eff f_n (0: none)", lo=0.0, hi=1.0),
     _p("force_tol", float, C.STATIC_FORCE_TOL, "static criterion: unbalanced force / weight", **_POS),
     _p("ke_tol", float, C.STATIC_KE_TOL, "static criterion: kinetic energy per grain, <m> g <d>", **_POS),
     _p("hold_time", float, C.STATIC_HOLD_TIME, "static criterion: time held, sqrt(<d>/g)", **_POS),
@@ -169,6 +174,26 @@ _TABLE = [
     _p("gg_global_rows", float, 0.25, "GG: whole-layer relaxation every this many rows (0: none)",
        **_NONNEG),
     _p("gg_checkpoint_every", int, 200, "GG: drops between checkpoints", lo=1),
+    # --- how a layer is arrested: GG between drops, AV after the tilt (issue 19, docs/prepare.md)
+    _p("gg_dynamics", str, "damped", "GG: between drops, damped (gg_gamma from the start) or own "
+       "(contact damping only until KE/grain < ke_switch, then gg_gamma)", choices=("damped", "own")),
+    _p("av_arrest", str, "damp_release", "AV: arrest after the tilt: damp_release (av_quench_gamma "
+       "for av_quench_time, then own dynamics); zero_velocities (velocities and spins set to 0, "
+       "then own dynamics); until_static (damped to the static criterion, then the release check)",
+       choices=("damp_release", "zero_velocities", "until_static")),
+    _p("av_quench_gamma", float, 0.0, "AV: damping rate of the arrest, sqrt(g/<d>) (0: gamma_relax)",
+       **_NONNEG),
+    # --- the roughness of the base (prepare/box.py, dem/grains.py substrate)
+    _p("base_spacing", float, 1.0, "spacing of the fixed base discs' centres, <d> (rounded "
+       "to divide the period)", lo=0.0, hi=10.0, lo_open=True),
+    _p("base_d_scale", float, 1.0, "diameters of the fixed base discs over the grains' "
+       "(drawn from the same distribution)", lo=0.0, hi=10.0, lo_open=True),
+    # --- the alpha_c study (incline alpha-c-study)
+    _p("phi_angles", int, 2, "phi of a scan: its static layers at this many lowest angles", lo=1),
+    _p("study_reference", str, None, "the variant the others are compared with (the "
+       "figure's sensitivity panels)"),
+    _p("study_resolution", float, None, "the --scan groups' resolution, degrees (recorded)",
+       **_POS),
     # --- the response (incline respond, respond-batch)
     _p("theta", float, 0.0, "overload angle from +n, degrees", lo=-90.0, hi=90.0),
     _p("loads", int, 12, "number of load points per layer", lo=1),

@@ -14,7 +14,11 @@ grains (that many times L / <d> drops) the whole deposit is relaxed once under t
 damping and criterion. After the last drop the whole layer settles like the others
 (:mod:`.settle`). The drops themselves are damped: a dropped grain cannot gather speed
 rolling down the slope, which an undamped deposit allows; the release check tests the
-finished layer, not the deposition. ``gg_scheme="full"`` relaxes the whole layer after
+finished layer, not the deposition. ``gg_dynamics="own"`` relaxes each drop (and each
+whole-deposit relaxation) under the layer's own dynamics instead: contact damping only
+while the kinetic energy per mobile grain of the simulated region is at least
+``ke_switch``, checked every CHUNK steps, then ``gg_gamma`` to the criterion, as the
+common settling end does. ``gg_scheme="full"`` relaxes the whole layer after
 every drop instead (the slow reference; ``benchmarks/gg_local_vs_full.py`` compares the
 two, docs/prepare.md gives the figures and why the parameters are what they are).
 Simulation frame and reduced units of docs/conventions.md.
@@ -37,8 +41,10 @@ from .settle import runaway, settle
 
 log = logging.getLogger("incline.prepare")
 
-COUNTERS = ("drop_regions", "drop_unsettled", "global_relaxations", "global_steps",
-            "global_wall")
+CHUNK = 500          # steps between the end tests of a drop region (and of its relaxation)
+REPLAY_SPLIT = 10    # a replayed region's end test comes this many times more often
+COUNTERS = ("drop_regions", "drop_unsettled", "drop_replays", "global_relaxations",
+            "global_steps", "global_wall")
 
 
 def drop_height(xn, rn, x, y, r, L):
@@ -58,51 +64,119 @@ def drop_criterion(cfg: PrepareConfig) -> StaticCriterion:
     return StaticCriterion(cfg.gg_force_tol, 1e-6, cfg.gg_hold_time, check_every=10)
 
 
+def _switched(sim, cfg: PrepareConfig, own: bool) -> bool:
+    """Whether a relaxation under the layer's own dynamics (``gg_dynamics="own"``) goes on
+    without global damping: True while ``own`` and the kinetic energy per mobile grain of
+    ``sim`` is at least ke_switch (the switch of the common settling end, :mod:`.settle`)."""
+    return own and sim.kinetic_energy() / max(1, int(np.sum(sim.fixed == 0))) >= cfg.ke_switch
+
+
 def relax_whole(deposit: Deposit, cfg: PrepareConfig, crit: StaticCriterion):
-    """The whole deposit relaxed under the drops' damping and criterion, for at most
+    """The whole deposit relaxed under the drops' dynamics and criterion, for at most
     gg_max_drop_time (``gg_global_rows``): returns (simulated time, steps, wall seconds)."""
     t0 = _time.perf_counter()
     sim = deposit.simulation(cfg.model(), cfg.alpha)
+    own = cfg.gg_dynamics == "own"
     while sim.time < cfg.gg_max_drop_time:
-        if sim.run(500, gamma=cfg.gg_gamma, criterion=crit)[0] == "static":
+        if sim.run(CHUNK, gamma=0.0 if own else cfg.gg_gamma, criterion=crit)[0] == "static":
             break
+        own = _switched(sim, cfg, own)
     deposit.write_back(sim)
     return sim.time, sim.step, _time.perf_counter() - t0
 
 
+def _region_chunk(sim, gamma: float, crit: StaticCriterion, piece: int, ended):
+    """CHUNK steps of a drop region under the global damping ``gamma``, to the static criterion, run
+    in pieces of ``piece`` steps: the criterion's count of consecutive checks is carried
+    from piece to piece, so the steps and the checks are those of one run of CHUNK steps
+    (the engine's checks fall on global step numbers); with piece < CHUNK it stops after
+    the first piece at which ``ended()`` (the region's end test) holds. Returns the
+    status ("static" or "done")."""
+    held, done = 0, 0
+    while True:
+        n = min(piece, CHUNK - done)
+        status, held = sim.run(n, gamma=gamma, criterion=crit, _held=held)
+        done += n
+        if status == "static" or done >= CHUNK or ended():
+            return status
+
+
 def _relax_drop(deposit: Deposit, g: int, cfg: PrepareConfig, crit: StaticCriterion, stats):
     """Relax the deposit after grain g was dropped (module docstring): returns (settled,
-    simulated time, steps)."""
+    simulated time, steps).
+
+    A local region is valid only while no moving grain can reach a grain left out of it:
+    its moving grains lie within gg_active_radius of g, the left-out ones beyond
+    gg_active_radius + gg_shell, so a grain must travel gg_shell - 2 r_max (``reach``, r_max
+    the largest radius; > 0 as gg_shell > d_max is required) to touch one. The region ends
+    once a moving grain has moved 0.4 gg_shell (or 0.9 reach where that is less; with the
+    default sizes 0.4 gg_shell = 1 < 0.9 reach = 1.17), tested every CHUNK steps; a fast
+    grain (a weakly damped drop, gg_gamma << 1) can cover the rest of the reach within CHUNK
+    steps and end inside a left-out grain, which no force ever pushed back (the next region
+    then starts with grains overlapping: "step 0: overlap ..."). So when a chunk ends with a
+    grain beyond reach, the region is discarded (the deposit still holds its start), and
+    simulated again from its start, the end test then every CHUNK / REPLAY_SPLIT steps (the
+    same trajectory, ended sooner), and so on down to every step, for the rest of this drop
+    (``drop_replays`` counts them). A region whose grains stay within reach is simulated
+    exactly as without this test."""
     L = deposit.L
     model = cfg.model()
+    local = cfg.gg_scheme == "local"
+    reach = cfg.gg_shell - 2.0 * float(np.max(deposit.radius[:deposit.n]))
+    limit = min(0.4 * cfg.gg_shell, 0.9 * reach)   # the end test (0.4 gg_shell by default)
+    piece = CHUNK
+    own = cfg.gg_dynamics == "own"   # undamped until the switch, then gg_gamma to the end
     steps = 0
     settled = False
     t_drop = 0.0
     while not settled and t_drop < cfg.gg_max_drop_time:
-        if cfg.gg_scheme == "full":
-            idx, hold = np.arange(deposit.n), None
-        else:
+        if local:
             idx, hold = deposit.region(g, cfg.gg_active_radius, cfg.gg_shell)
+        else:
+            idx, hold = np.arange(deposit.n), None
         sim = deposit.simulation(model, cfg.alpha, idx, hold)
         movable = sim.fixed == 0
         lg = int(np.searchsorted(idx, g))
         x_start, y_start = sim.x[lg], sim.y[lg]
         ux0, y0 = sim.unwrapped_x()[movable], sim.y[movable]
-        stats["drop_regions"] += 1
-        while True:
-            status, _ = sim.run(500, gamma=cfg.gg_gamma, criterion=crit)
+
+        def travel():
+            """(how far g moved, the largest distance a moving grain moved) in <d>."""
             ddx = sim.x[lg] - x_start
             ddx -= L * np.rint(ddx / L)
-            moved = math.hypot(ddx, sim.y[lg] - y_start)
+            return (math.hypot(ddx, sim.y[lg] - y_start),
+                    float(np.max(np.hypot(sim.unwrapped_x()[movable] - ux0, sim.y[movable] - y0))))
+
+        def ended():
+            moved, spread = travel()
+            return moved > 0.5 * cfg.gg_active_radius or spread > limit
+
+        stats["drop_regions"] += 1
+        replay = False
+        own_start = own
+        while True:
+            status = _region_chunk(sim, 0.0 if own else cfg.gg_gamma, crit, piece,
+                                   ended if local else lambda: False)
+            own = _switched(sim, cfg, own)
+            if local and travel()[1] >= reach:
+                replay = True
+                break
             if status == "static":
                 settled = True
                 break
-            if cfg.gg_scheme == "local":
-                spread = np.max(np.hypot(sim.unwrapped_x()[movable] - ux0, sim.y[movable] - y0))
-                if moved > 0.5 * cfg.gg_active_radius or spread > 0.4 * cfg.gg_shell:
-                    break
+            if local and ended():
+                break
             if t_drop + sim.time > cfg.gg_max_drop_time:
                 break
+        if replay:
+            if piece == 1:
+                raise SimulationError(
+                    f"GG drop of grain {g}: a grain of its region moved {travel()[1]:.3g} <d> "
+                    f"in one step, beyond the {reach:.3g} <d> that keeps the region valid")
+            piece = max(1, piece // REPLAY_SPLIT)
+            stats["drop_replays"] += 1
+            own = own_start
+            continue
         t_drop += sim.time
         steps += sim.step
         deposit.write_back(sim, idx)
@@ -130,7 +204,7 @@ def prepare_gg(cfg: PrepareConfig, rng, ckpt=None):
         arr, saved = got
         deposit.restore(arr)
         drops = [tuple(p) for p in arr["drops"]]
-        stats = {"drop_steps": list(arr["drop_steps"]), **{k: saved[k] for k in COUNTERS}}
+        stats = {"drop_steps": list(arr["drop_steps"]), **{k: saved.get(k, 0) for k in COUNTERS}}
         t_sim, k_start = saved["t_sim"], saved["k"] + 1
     for k in range(k_start, cfg.n_grains):
         rn = 0.5 * d[k]
@@ -162,6 +236,7 @@ def prepare_gg(cfg: PrepareConfig, rng, ckpt=None):
     ds = np.asarray(stats["drop_steps"], float)
     info = {"drop_sim_time": t_sim, "drop_steps_mean": float(ds.mean()), "drop_steps_max": float(ds.max()),
             "drop_regions": stats["drop_regions"], "drops_unsettled": stats["drop_unsettled"],
+            "drop_replays": stats["drop_replays"],
             "global_relaxations": stats["global_relaxations"], "global_steps": stats["global_steps"],
             "global_wall": stats["global_wall"]}
     try:

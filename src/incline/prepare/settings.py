@@ -40,6 +40,7 @@ class PrepareConfig:
     mu: float = C.DEFAULT_MU
     restitution: float = C.DEFAULT_RESTITUTION
     dt_over_tc: float = C.DEFAULT_DT_OVER_TC
+    rolling_friction: float = 0.0
     force_tol: float = C.STATIC_FORCE_TOL
     ke_tol: float = C.STATIC_KE_TOL
     hold_time: float = C.STATIC_HOLD_TIME
@@ -55,6 +56,8 @@ class PrepareConfig:
     av_min_flow_time: float = 20.0
     av_max_flow_time: float = 2000.0
     av_quench_time: float = 10.0
+    av_arrest: str = "damp_release"
+    av_quench_gamma: float = 0.0
     release_time: float = 20.0
     gg_gap: float = 0.01
     gg_active_radius: float = 4.0
@@ -66,11 +69,14 @@ class PrepareConfig:
     gg_scheme: str = "local"
     gg_global_rows: float = 0.25
     gg_checkpoint_every: int = 200
+    gg_dynamics: str = "damped"
     flow_detect: str = "shadow"
     flow_window: float = 50.0
     flow_ke_min: float = 1.0
     flow_vx_min: float = 0.1
     flow_trend_tol: float = 0.05
+    base_spacing: float = 1.0
+    base_d_scale: float = 1.0
 
     def validate(self):
         """One clear error naming the field and its allowed range, before any simulation:
@@ -82,13 +88,16 @@ class PrepareConfig:
             PARAMETERS[f.name].check(getattr(self, f.name), f"prepare: {f.name}")
         # the least a layer needs: (AV: damped quench + release before the switch) + check
         need = self.release_time * (2 if self.prep == "AV" else 1) + (
-            self.av_quench_time if self.prep == "AV" else 0.0)
+            self.av_quench_time if self.prep == "AV" and self.av_arrest == "damp_release" else 0.0)
         if need >= self.max_time:
             bad("max_time", self.max_time,
                 f"> {need:g} (the release check{', the AV quench and release' if self.prep == 'AV' else ''}"
                 " must fit in it)")
         if self.rl_pitch <= self.d_max:
             bad("rl_pitch", self.rl_pitch, f"> d_max = {self.d_max} (grains must not touch)")
+        if self.prep == "GG" and self.gg_scheme == "local" and self.gg_shell <= self.d_max:
+            bad("gg_shell", self.gg_shell, f"> d_max = {self.d_max} (a grain left out of a GG drop "
+                "region must not touch the region's moving grains)")
         if self.av_max_flow_time < self.av_min_flow_time:
             bad("av_max_flow_time", self.av_max_flow_time,
                 f">= av_min_flow_time = {self.av_min_flow_time}")
@@ -96,6 +105,12 @@ class PrepareConfig:
             bad("gg_max_drop_time", self.gg_max_drop_time,
                 f"> gg_hold_time = {self.gg_hold_time} (a drop must be able to settle)")
         G.check_distribution(self.size_dist, self.d_min, self.d_max)
+        spacing = self.period() / max(3, int(round(self.period() / self.base_spacing)))
+        if spacing - self.base_d_scale * self.d_min >= self.d_min:  # the widest base gap
+            bad("base_spacing", self.base_spacing,
+                f"a spacing (here {spacing:.4g} <d>) below (1 + base_d_scale) d_min = "
+                f"{(1 + self.base_d_scale) * self.d_min:g}: a grain of d_min must not fit "
+                "between two base discs")
         self.model()  # validates the contact inputs
         StaticCriterion(self.force_tol, self.ke_tol, self.hold_time)
         h_est = self.aspect * self.period()
@@ -108,7 +123,8 @@ class PrepareConfig:
     def model(self) -> ContactModel:
         """The contact model of these settings."""
         return ContactModel(kn=self.kn, kt_over_kn=self.kt_over_kn, mu=self.mu,
-                            restitution=self.restitution, dt_over_tc=self.dt_over_tc)
+                            restitution=self.restitution, dt_over_tc=self.dt_over_tc,
+                            rolling_friction=self.rolling_friction)
 
     def grain_area(self) -> float:
         """Mean grain area pi/4 <d^2> of the size distribution, in <d>^2."""
