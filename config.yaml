@@ -142,3 +142,8 @@ scales:
         base_sp13: {n_grains: 900, aspect: 0.1667, base_spacing: 1.3}
         base_d06: {n_grains: 900, aspect: 0.1667, base_d_scale: 0.6}
         base_d15: {n_grains: 900, aspect: 0.1667, base_d_scale: 1.5}
+        # rolling resistance (item 5): the torque limited by mu_r R_eff fn (docs/dem.md)
+        mu_r002: {n_grains: 900, aspect: 0.1667, rolling_friction: 0.02}
+        mu_r005: {n_grains: 900, aspect: 0.1667, rolling_friction: 0.05}
+        mu_r01: {n_grains: 900, aspect: 0.1667, rolling_friction: 0.1}
+        mu_r02: {n_grains: 900, aspect: 0.1667, rolling_friction: 0.2}

@@ -34,7 +34,7 @@ from ..prepare.alpha_c import critical_angle
 
 #: options recorded for every variant, varied or not (issue 19, item 4)
 SHOWN = ("kn", "restitution", "kt_over_kn", "mu", "base_spacing", "base_d_scale",
-         "dt_over_tc", "max_time")
+         "dt_over_tc", "max_time", "rolling_friction")
 
 
 def _mean_se(values):
