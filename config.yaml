@@ -147,3 +147,9 @@ scales:
         mu_r005: {n_grains: 900, aspect: 0.1667, rolling_friction: 0.05}
         mu_r01: {n_grains: 900, aspect: 0.1667, rolling_friction: 0.1}
         mu_r02: {n_grains: 900, aspect: 0.1667, rolling_friction: 0.2}
+        # how a layer is arrested (items 2, 3; docs/alpha_c.md): AV damped until static, GG
+        # drops under their own dynamics
+        av_until_static: {n_grains: 900, aspect: 0.1667, av_arrest: until_static, preps: [AV]}
+        av_zero_velocities: {n_grains: 900, aspect: 0.1667, av_arrest: zero_velocities,
+                             preps: [AV]}
+        gg_own: {n_grains: 900, aspect: 0.1667, gg_dynamics: own, preps: [GG]}
