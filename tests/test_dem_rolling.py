@@ -30,8 +30,10 @@ DATA = Path(__file__).parent / "data"
 SPACING = 0.004
 
 
-def _disc_on_bed(mu_r, alpha=0.0, L=12.0):
-    """A disc (R = 0.5, m = 1) resting on the bed, its springs loaded (2000 steps level)."""
+def _disc_on_bed(mu_r, alpha=0.0, L=6.0):
+    """A disc (R = 0.5, m = 1) resting on the bed, its springs loaded (2000 steps level).
+    The bed is periodic: L = 6 (1500 bed discs) rolls the disc as a longer one would, and
+    keeps the system under the engine's parallel threshold (faster on a busy machine)."""
     xw = np.arange(0, L, SPACING)
     nw = len(xw)
     sim = Simulation(np.r_[xw, 5.0], np.r_[np.zeros(nw), 1.0 - 1e-3], np.full(nw + 1, 0.5),

@@ -32,8 +32,25 @@ def copy_workflow(dest: Path) -> Path:
     return dest
 
 
+def local_env(tmp: Path | None = None) -> dict:
+    """The environment of a local (not SLURM) Snakemake run: the venv's bin first on PATH,
+    then a stand-in ``scontrol`` that fails at once. Snakemake's SLURM executor plugin runs
+    ``scontrol show config`` when it is imported, at every start, with a 10 s timeout; on a
+    machine with SLURM's client installed and no controller running (CI once tests/slurm/ has
+    stopped its cluster) each start waits ~9 s for it. The local runs here do not use SLURM
+    (tests/test_slurm.py does, with its own environment)."""
+    shim = Path(tmp or ROOT / ".pytest_cache") / "no-slurm-bin"
+    scontrol = shim / "scontrol"
+    if not scontrol.exists():
+        shim.mkdir(parents=True, exist_ok=True)
+        scontrol.write_text("#!/bin/sh\necho 'no SLURM controller in local tests' >&2\nexit 1\n")
+        scontrol.chmod(0o755)
+    path = os.pathsep.join([str(SNAKEMAKE.parent), str(shim), os.environ.get("PATH", "")])
+    return dict(os.environ, PATH=path)
+
+
 def snakemake(where: Path, *args, check=True):
-    env = dict(os.environ, PATH=f"{SNAKEMAKE.parent}{os.pathsep}{os.environ.get('PATH', '')}")
+    env = local_env()
     out = subprocess.run([str(SNAKEMAKE), *args], cwd=where, capture_output=True, text=True,
                          env=env, timeout=600)
     if check and out.returncode != 0:

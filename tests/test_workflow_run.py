@@ -13,7 +13,7 @@ import pytest
 
 from incline.io import read_netcdf
 
-from test_workflow import copy_workflow, job_counts, snakemake, snakemake_installed
+from test_workflow import copy_workflow, job_counts, local_env, snakemake, snakemake_installed
 
 pytestmark = [pytest.mark.slow, pytest.mark.usefixtures(snakemake_installed.__name__)]
 
@@ -217,7 +217,7 @@ def test_sigkill_then_make_run_resumes(run):
     before = read_netcdf(wf / RES / "summary.nc")
     (wf / RES / "summary.nc").unlink()
     exe = Path(sys.executable).parent / "snakemake"
-    env = dict(os.environ, PATH=f"{exe.parent}{os.pathsep}{os.environ.get('PATH', '')}")
+    env = local_env()
     log = open(wf / "killed_run.log", "w")
     proc = subprocess.Popen([str(exe), "--cores", "1", "--config", *REDUCED], cwd=wf, env=env,
                             stdout=log, stderr=subprocess.STDOUT, start_new_session=True)
