@@ -31,18 +31,11 @@ import xarray as xr
 from ..datasets import stamp
 from ..io import attrs
 from ..prepare.alpha_c import critical_angle
+from ..stats import mean_se
 
 #: options recorded for every variant, varied or not (issue 19, item 4)
 SHOWN = ("kn", "restitution", "kt_over_kn", "mu", "base_spacing", "base_d_scale",
          "dt_over_tc", "max_time", "rolling_friction")
-
-
-def _mean_se(values):
-    v = np.asarray(values, float)
-    if v.size == 0:
-        return math.nan, math.nan
-    se = float(v.std(ddof=1) / math.sqrt(v.size)) if v.size > 1 else math.nan
-    return float(v.mean()), se
 
 
 def scan_summary(layers, phi_angles=2):
@@ -62,8 +55,8 @@ def scan_summary(layers, phi_angles=2):
     static = [a for a in layers if a["outcome"] == "static"]
     low = set(angles[:phi_angles].tolist())
     phi_layers = [a for a in static if float(a["alpha"]) in low]
-    phi, phi_se = _mean_se([a["phi_bulk"] for a in phi_layers])
-    h, h_se = _mean_se([a["h"] for a in static])
+    phi, phi_se = mean_se([a["phi_bulk"] for a in phi_layers])
+    h, h_se = mean_se([a["h"] for a in static])
     return counts, {
         "alpha_c": ac, "transition_width": width, "alpha_all_static": lo,
         "alpha_none_static": lo + width, "phi": phi, "phi_se": phi_se,

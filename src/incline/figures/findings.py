@@ -20,6 +20,8 @@ import math
 
 import numpy as np
 
+from ..stats import mean_se
+
 LAYER_NUMBERS = (("phi_bulk", "phi (bulk)"), ("h", "h (<d>)"))
 MICRO_NUMBERS = (("Z", "Z"), ("Z_star", "Z*"), ("frac_own_weight", "removed (own weight)"),
                  ("S", "S"), ("S_bulk", "S (bulk)"), ("mobilisation_mean", "<M>"))
@@ -47,10 +49,7 @@ def layer_stat(ds, name, i, j=None) -> tuple[float, float, int]:
     if j is not None:
         v, code = v[j : j + 1], code[j : j + 1]
     x = v[(code == 1) & np.isfinite(v)]
-    if x.size == 0:
-        return math.nan, math.nan, 0
-    se = float(np.std(x, ddof=1) / math.sqrt(x.size)) if x.size > 1 else math.nan
-    return float(np.mean(x)), se, int(x.size)
+    return (*mean_se(x), int(x.size))
 
 
 def micro_stat(ds, name, i, j) -> tuple[float, float]:
