@@ -172,3 +172,19 @@ def test_range_text_says_the_interval():
     q = Param("n", int, 1, "n", lo=1)
     assert q.range_text() == "an integer >= 1, below 2**63" and not q.ok(1.5) and q.ok(3)
     assert not q.ok(2 ** 63) and q.ok(2 ** 63 - 1)
+
+
+def test_yaml_boolean_for_an_on_off_choice_says_to_quote_it():
+    """YAML 1.1 reads an unquoted ``on``/``off`` as True/False: the error for such a choice
+    says so (the config's prepare_options go through this check before any job)."""
+    from incline.errors import InputError
+    from incline.workflow.settings import check_prepare_options
+
+    P = {"prepare_options": {"flow_detect": True}, "mu": 0.5, "kn": 1000.0}
+    with pytest.raises((InputError, ValueError), match=r"flow_detect = True .* write it quoted, 'on'"):
+        check_prepare_options(P, "RL", 300, 0.25)
+    P["prepare_options"] = {"flow_detect": False}
+    with pytest.raises((InputError, ValueError), match=r"write it quoted, 'off'"):
+        check_prepare_options(P, "RL", 300, 0.25)
+    P["prepare_options"] = {"flow_detect": "on"}
+    check_prepare_options(P, "RL", 300, 0.25)

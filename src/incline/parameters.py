@@ -96,8 +96,12 @@ class Param:
     def check(self, value, where: str | None = None):
         """``value`` if allowed, else InputError naming the parameter and its range."""
         if not self.ok(value):
+            hint = ""
+            if isinstance(value, bool) and self.choices and {"on", "off"} & set(self.choices):
+                hint = (" (YAML reads an unquoted on/off/yes/no as a boolean: write it quoted, "
+                        f"'{'on' if value else 'off'}')")
             raise InputError(f"{where or self.name} = {value!r} is outside the allowed range: "
-                             f"{self.range_text()}")
+                             f"{self.range_text()}{hint}")
         return value
 
     def parse(self, text: str):
