@@ -188,3 +188,15 @@ def test_yaml_boolean_for_an_on_off_choice_says_to_quote_it():
         check_prepare_options(P, "RL", 300, 0.25)
     P["prepare_options"] = {"flow_detect": "on"}
     check_prepare_options(P, "RL", 300, 0.25)
+
+
+def test_on_off_choices_survive_yaml():
+    """``flow_detect: on`` in config.yaml (YAML 1.1: True) or via --config (read back as
+    True by ``typed``) reaches the preparation as the word "on"; booleans of other options
+    and words are left alone."""
+    from incline.workflow.settings import typed, yaml_words
+
+    got = yaml_words({"flow_detect": typed("on"), "av_arrest": "until_static", "mu": 0.5})
+    assert got == {"flow_detect": "on", "av_arrest": "until_static", "mu": 0.5}
+    assert yaml_words({"flow_detect": yaml.safe_load("off")}) == {"flow_detect": "off"}
+    assert yaml_words({"gg_scheme": True}) == {"gg_scheme": True}   # no on/off choice: refused later

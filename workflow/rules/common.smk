@@ -59,6 +59,7 @@ P = settings.merge(_scale, _top)
 _resolved = {"scale": SCALE, "scales": {SCALE: P}}
 validate(_resolved, "../schemas/config.schema.yaml")
 P = _resolved["scales"][SCALE]
+P["prepare_options"] = settings.yaml_words(P["prepare_options"])
 
 
 PREPS = list(P["preps"])

@@ -35,6 +35,7 @@ def resolve(P: dict) -> dict:
     ``kn``, ``n_grains`` and ``aspect``. Raises ValueError naming the key."""
     from ..prepare.settings import PrepareConfig
     from ..workflow.design import alphas_by_prep
+    from ..workflow.settings import yaml_words
 
     study = P["alpha_c_study"]
     variants = study.get("variants") or {}
@@ -69,7 +70,7 @@ def resolve(P: dict) -> dict:
         opts = {"n_grains": P["n_grains"], "aspect": P["aspect"], "mu": P["mu"], "kn": P["kn"]}
         opts.update(P["prepare_options"])
         opts["max_time"] = study["max_time"]
-        opts.update(v)
+        opts.update(yaml_words(v))
         for prep in preps:
             try:
                 cfg = PrepareConfig(prep=prep, alpha=0.0, **opts)

@@ -37,6 +37,23 @@ def typed(value):
     return value
 
 
+def yaml_words(options: dict) -> dict:
+    """``options`` (name -> value, for `incline prepare`) with a boolean given for a choice
+    of words that has on/off read back as the word: YAML 1.1 reads ``flow_detect: on``
+    as True in config.yaml, and ``typed`` does the same for ``--config``, so without this
+    an on/off choice could not be set from the config at all."""
+    from incline.parameters import PARAMETERS
+
+    out = dict(options)
+    for name, value in options.items():
+        p = PARAMETERS.get(name)
+        if isinstance(value, bool) and p is not None and p.choices:
+            word = "on" if value else "off"
+            if word in p.choices:
+                out[name] = word
+    return out
+
+
 def merge(base, over):
     """``over`` on top of ``base``; mappings merged key by key, anything else replaced."""
     out = copy.deepcopy(base)
