@@ -53,10 +53,11 @@ def prepare_av(cfg: PrepareConfig, rng, ckpt=None):
     return tilt_and_settle(sim, cfg, info, x0)
 
 
-def av_flow(cfg: PrepareConfig, rng):
+def av_flow(cfg: PrepareConfig, rng, on_chunk=None):
     """The rained layer at av_flow_alpha flowed until steady and av_flow_lengths travelled
     (module docstring): (Simulation, info, unwrapped x at the start of the flow). It does
-    not depend on cfg.alpha."""
+    not depend on cfg.alpha. ``on_chunk(sim)``, if given, is called after every chunk of
+    2000 steps (a watch for benchmarks; it must not change the simulation)."""
     sim = rained(cfg, rng, cfg.av_flow_alpha)
     L = sim.L
     x0 = sim.unwrapped_x()
@@ -68,6 +69,8 @@ def av_flow(cfg: PrepareConfig, rng):
         travel = mean_travel(sim, x0) / L
         ke_t.append(sim.time)
         ke.append(sim.kinetic_energy() / cfg.n_grains)
+        if on_chunk is not None:
+            on_chunk(sim)
         if _time.monotonic() - last > 5.0:
             log.info("AV flow: t %.1f  mean travel %.2f L  KE/grain %.3g", sim.time, travel, ke[-1])
             last = _time.monotonic()
