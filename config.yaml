@@ -77,6 +77,12 @@ scales:
     coarse_graining_w: 6.0
     # 10 800 dofs: the 200 lowest modes by shift-invert (docs/modes.md, "Speed and memory")
     modes: {method: lowest, k: 200}
+    # AV's flow stage at 18 deg, not the default 20: at N = 3600 (h ~ 24) the flow at 20 deg
+    # is too fast to be the steady flow the protocol asks for (KE/grain 18-23 and still
+    # rising; grains at 11 sqrt(g<d>); 1 of 4 seeds stopped on an overlap above half a
+    # radius); at 18 deg all 4 seeds flowed steadily (KE/grain 6-8) in 172-219 time units
+    # (docs/prepare.md, "The AV flow stage at N = 3600"). Scan and study alike.
+    prepare_options: {av_flow_alpha: 18}
     alpha_c:
       preps: [GG, RL, AV]
       # the first bracket, around the transitions measured at N = 900 (RL 16.75, AV 16.5,
@@ -120,7 +126,9 @@ scales:
         h8: {n_grains: 400, aspect: 0.1667,
              alphas: {GG: [24, 30], RL: [16, 22], AV: [16, 22]}}
         h12: {n_grains: 900, aspect: 0.1667}
-        h24: {n_grains: 3600, aspect: 0.1667,
+        # h24: AV's flow stage at 18 deg as at the paper scale (20 deg is not a steady flow at
+        # N = 3600, docs/prepare.md); h48 is not measured at either
+        h24: {n_grains: 3600, aspect: 0.1667, av_flow_alpha: 18,
               alphas: {GG: [21, 25], RL: [14, 17], AV: [14, 17]}}
         # h = 48 at L = 6 h is 14 400 grains (a GG layer ~10 min per layer): defined, not run
         # here; h48_L2h is the cheaper box L ~ 2 h (4 800 grains)
