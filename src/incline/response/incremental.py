@@ -60,6 +60,8 @@ import logging
 
 import numpy as np
 import scipy.linalg as sla
+import scipy.sparse as sp
+import scipy.sparse.linalg as spla
 
 from ..contact_law import (LAYER_SLIDING_TOL, PATH_CONE_TOL, frame_rotation, on_cone,
                            rolling_moment_rates, spring_force_rates)
@@ -74,6 +76,14 @@ STALL_EVENTS = 200    # events in a row without the load advancing: no quasi-sta
 CACHE_BYTES = 2e8     # columns of the base inverse kept per layer
 REFINE_TOL = 1e-10    # relative residual below which a solve is not refined further
 NEAR_GAP = U_MAX      # <d>: pairs this close may close on the path (the small-displacement range)
+#: SuperLU options of the base LU: the stiffness is structurally symmetric (each contact's
+#: block couples its two grains both ways) and its diagonal is large in its column, so a
+#: minimum-degree ordering of A^T + A with diagonal pivots (kept while at least 0.1 of the
+#: column's largest) has half the fill of the default COLAMD one (nnz(L + U) 0.61 M against
+#: 1.42 M at N = 3600) and its solves cost about half as much; the solution differs at the
+#: round-off (relative 1e-14; docs/response.md, "Cost at the paper scale").
+BASE_LU_OPTIONS = {"permc_spec": "MMD_AT_PLUS_A", "diag_pivot_thresh": 0.1,
+                   "options": {"SymmetricMode": True}}
 
 
 def _rates(lr: LinearResponse, u, active, sliding, sign):
@@ -164,7 +174,17 @@ class BaseSolver:
     for stick <-> slide, at most 4 for an open contact), and the columns of the base
     inverse at its grains' dofs (kept per grain across loads, up to ``CACHE_BYTES``).
     Up to ``lr.refine`` steps of iterative refinement against the exact ``K(state)``
-    follow, while the relative residual is above ``REFINE_TOL``."""
+    follow, while the relative residual is above ``REFINE_TOL``.
+
+    The LU is that of ``Kb + reg D`` (as :meth:`.linear.LinearResponse.factorize`, with the
+    ordering of ``BASE_LU_OPTIONS``), so the
+    Woodbury solution ``u1 = M^-1 F`` of ``M = K(state) + reg D`` leaves the residual
+    ``F - K(state) u1 = reg D u1``. Given also ``yd = (Kb + reg D)^-1 D y`` of the load
+    (:meth:`rhs`), the first refinement step ``M^-1 reg D u1`` needs no LU solve: with
+    ``u1 = y - Zu w`` it is the Woodbury correction of ``reg (yd - ZDu w)``, where the
+    columns ``ZDu = (Kb + reg D)^-1 D Zu`` are kept per grain with those of the inverse.
+    That is the LU refinement step in exact arithmetic; further steps, if the residual is
+    still above ``REFINE_TOL``, are LU ones."""
 
     def __init__(self, lr: LinearResponse, active, sliding, sign, rolling=None, rsign=None):
         self.lr = lr
@@ -173,24 +193,34 @@ class BaseSolver:
         rsign = np.zeros(C) if rsign is None else rsign
         self.base = (active.copy(), sliding.copy(), sign.copy(), rolling.copy(), rsign.copy())
         self.Kb = lr.stiffness(ContactState(active, sliding, sign, None, None, rolling, rsign))
-        self.lu = lr.factorize(self.Kb)
+        self.lu = spla.splu((self.Kb + sp.diags(lr.reg * lr.D)).tocsc(), **BASE_LU_OPTIONS)
         self.cols = {}
 
+    def rhs(self, F):
+        """``(y, yd)`` of a load F (ndof,): ``y = (Kb + reg D)^-1 F``, ``yd = (Kb + reg D)^-1
+        D y`` (what :meth:`solve` takes)."""
+        y = self.lu.solve(F)
+        return y, self.lu.solve(self.lr.D * y)
+
     def _grain_columns(self, grains):
+        """Keep, per grain g (3 dofs ``E_g``), ``Z_g = (Kb + reg D)^-1 E_g`` and
+        ``(Kb + reg D)^-1 D Z_g``, both (ndof, 3)."""
         lr = self.lr
         new = [g for g in grains if g not in self.cols and lr.dof[g] >= 0]
         if new:
-            if (len(self.cols) + len(new)) * 3 * lr.ndof * 8 > CACHE_BYTES:
+            if (len(self.cols) + len(new)) * 6 * lr.ndof * 8 > CACHE_BYTES:
                 self.cols.clear()
             E = np.zeros((lr.ndof, 3 * len(new)))
             for k, g in enumerate(new):
                 E[lr.dof[g]:lr.dof[g] + 3, 3 * k:3 * k + 3] = np.eye(3)
             Z = self.lu.solve(E)
+            ZD = self.lu.solve(lr.D[:, None] * Z)
             for k, g in enumerate(new):
-                self.cols[g] = Z[:, 3 * k:3 * k + 3]
+                self.cols[g] = (Z[:, 3 * k:3 * k + 3], ZD[:, 3 * k:3 * k + 3])
 
     def change(self, c, active, sliding, sign, rolling=None, rsign=None):
-        """The low-rank change (dofs, U, V, Zu) of contact c in the given state, or None."""
+        """The low-rank change ``(dofs, U, V, Zu, ZDu)`` of contact c in the given state
+        (``dK_c = U V^T`` on its dofs; ``Zu``, ``ZDu``: the kept columns times U), or None."""
         lr = self.lr
         dK = (lr.local_stiffness(np.array([c]), active, sliding, sign, rolling, rsign)[0]
               - lr.local_stiffness(np.array([c]), *self.base)[0])
@@ -205,33 +235,50 @@ class BaseSolver:
         V = Vt[:r].T
         gi, gj = int(lr.ci[c]), int(lr.cj[c])
         self._grain_columns([gi, gj])
-        Zl = np.hstack([self.cols[g] for g in (gi, gj) if lr.dof[g] >= 0])   # (ndof, ok.sum())
-        return loc[ok], U, V, Zl @ U
+        grains = [g for g in (gi, gj) if lr.dof[g] >= 0]
+        Zl = np.hstack([self.cols[g][0] for g in grains])    # (ndof, ok.sum())
+        ZDl = np.hstack([self.cols[g][1] for g in grains])
+        return loc[ok], U, V, Zl @ U, ZDl @ U
 
     def solve(self, F, y, changes):
-        """u with K(state) u = F, given ``y = Kb_reg^-1 F`` and the contacts' changes."""
+        """u with K(state) u = F and its relative residual, given ``y``: ``(y, yd)`` of
+        :meth:`rhs` (or ``y = (Kb + reg D)^-1 F`` alone: every refinement step an LU solve)
+        and the contacts' changes."""
         lr = self.lr
+        y, yd = y if isinstance(y, tuple) else (y, None)
         ch = [v for v in changes.values() if v is not None]
         if ch:
             Zu = np.hstack([v[3] for v in ch])
             VtZ = np.vstack([v[2].T @ Zu[v[0]] for v in ch])
             M = np.eye(Zu.shape[1]) + VtZ
             lu_m = sla.lu_factor(M, check_finite=False)
-        def apply(y1):     # (Kb + sum U V^T)^-1 b from y1 = Kb^-1 b (Woodbury)
-            if not ch:
-                return y1
+        def coef(y1):      # w with (Kb + sum U V^T)^-1 b = y1 - Zu w, y1 = Kb^-1 b (Woodbury)
             rhs = np.concatenate([v[2].T @ y1[v[0]] for v in ch])
-            return y1 - Zu @ sla.lu_solve(lu_m, rhs, check_finite=False)
+            return sla.lu_solve(lu_m, rhs, check_finite=False)
+        def apply(y1):
+            return y1 - Zu @ coef(y1) if ch else y1
         def matvec(u):
             out = self.Kb @ u
-            for dofs, U, V, _ in ch:
+            for v in ch:
+                dofs, U, V = v[:3]
                 out[dofs] += U @ (V.T @ u[dofs])
             return out
-        u = apply(y)
+        steps = lr.refine
+        if yd is not None and steps > 0:   # u1 = y - Zu w, then its first refinement step
+            if ch:
+                w = coef(y)
+                u = y - Zu @ w
+                d = lr.reg * (yd - np.hstack([v[4] for v in ch]) @ w)
+            else:
+                u, d = y, lr.reg * yd
+            u = u + apply(d)
+            steps -= 1
+        else:
+            u = apply(y)
         nF = max(np.linalg.norm(F), 1e-300)
         r = F - matvec(u)
         res = float(np.linalg.norm(r) / nF)
-        for _ in range(lr.refine):
+        for _ in range(steps):
             if res <= REFINE_TOL:
                 break
             u = u + apply(self.lu.solve(r))
@@ -294,7 +341,7 @@ def path_response(lr: LinearResponse, F, *, slide_tol=LAYER_SLIDING_TOL, max_eve
     slid = np.zeros(C, bool); opened = np.zeros(C, bool); closed = np.zeros(C, bool)
     acc_fn = np.zeros(C); acc_ft = np.zeros(C); acc_beta = np.zeros(C)
     acc_u = np.zeros(lr.ndof)
-    y = solver.lu.solve(F)
+    y = solver.rhs(F)
     changes = {}
     lam = 0.0
     events = unresolved = stall = 0

@@ -68,10 +68,11 @@ and incremental methods warn that the linear response departs from the DEM relax
 
 
 class LinearResponse:
-    """Stiffness matrix of a static Layer dataset, factorized once.
+    """Stiffness matrix of a static Layer dataset, factorized once (at the first solve).
 
-    Attributes: ``K`` (unregularised, CSC, reduced dofs), ``dof`` (grain -> first dof or -1),
-    ``sliding`` (contact mask), ``n_removed`` (mobile grains without load path), ``reg``.
+    Attributes: ``K`` (unregularised, CSC, reduced dofs), ``lu`` (its regularised LU),
+    ``dof`` (grain -> first dof or -1), ``sliding`` (contact mask), ``n_removed`` (mobile
+    grains without load path), ``reg``.
     """
 
     def __init__(self, ds, *, eps=QUASI_SLIDING_EPS, reg=REGULARISATION, refine=REFINE_STEPS,
@@ -167,7 +168,15 @@ class LinearResponse:
         self.D = d
         self.state0 = ContactState.initial(self)
         self.K = self.stiffness(self.state0)
-        self.lu = self.factorize(self.K)
+        self._lu = None
+
+    @property
+    def lu(self):
+        """The sparse LU of ``K + reg D`` (the initial state's), made at its first use: the
+        incremental method factorizes its own base state instead (:class:`.incremental.BaseSolver`)."""
+        if self._lu is None:
+            self._lu = self.factorize(self.K)
+        return self._lu
 
     def local_stiffness(self, idx, active, sliding, sign, rolling=None, rsign=None):
         """6x6 stiffness blocks (len(idx), 6, 6) of contacts ``idx`` in the given states
