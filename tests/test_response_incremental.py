@@ -199,3 +199,27 @@ def test_same_layer_and_loads_give_the_same_bits():
     assert a.path_events.values.sum() > 0
     np.testing.assert_array_equal(a.sigma.values, b.sigma.values)
     np.testing.assert_array_equal(a.path_events.values, b.path_events.values)
+
+
+def test_a_pivot_cycle_is_jumped_over_to_the_same_bits(monkeypatch):
+    """A synthetic packing where the pivoting at one load cycles (Murty's rule ends only for
+    P-matrices) until MAX_PIVOTS: jumping by whole periods over a repeated state gives the
+    same path, bit for bit, with a fraction of the solves."""
+    import incline.response.incremental as inc
+    ds = jittered_packing(20, 8, seed=3, frac_sliding=0.2)
+    lr = LinearResponse(ds, near_gap=inc.NEAR_GAP)
+    grain = np.flatnonzero(lr.dof >= 0)[-20:][14]
+    F = lr.load_vectors([grain], [60.0], 5.0)[:, 0]
+    runs = {}
+    for check_from in (inc.CYCLE_CHECK_FROM, 10 ** 9):
+        monkeypatch.setattr(inc, "CYCLE_CHECK_FROM", check_from)
+        solver = BaseSolver(lr, *initial_state(lr))
+        calls = []
+        solve = solver.solve
+        monkeypatch.setattr(solver, "solve", lambda *a: calls.append(1) or solve(*a))
+        runs[check_from] = path_response(lr, F, solver=solver) + (len(calls),)
+    (ch, info, n_jump), (ch0, info0, n_all) = runs.values()
+    assert info0["unresolved"] > 0 and info == info0
+    for key in ch0:
+        np.testing.assert_array_equal(ch[key], ch0[key])
+    assert n_jump < n_all / 3, (n_jump, n_all)

@@ -22,7 +22,11 @@ path exactly, event to event, on the contact network of :class:`.linear.LinearRe
   :func:`incline.contact_law.on_cone` to ``PATH_CONE_TOL``) pushed outwards slides; a
   closed contact at zero normal force unloading opens; an open one at zero overlap
   closing closes (sticking). After ``MAX_PIVOTS`` changes at one load the state is taken
-  as it is and counted (``unresolved``);
+  as it is and counted (``unresolved``). The pivoting may cycle (Murty's rule ends for
+  P-matrices only): from ``CYCLE_CHECK_FROM`` pivots on, a state met before at the same
+  load (a digest of every array the pivoting changes) repeats with its period, and the
+  pivoting jumps by whole periods towards ``MAX_PIVOTS``, to the same state and the same
+  bits as pivoting on;
 * events: the smallest fraction of the remaining load at which a sticking contact
   reaches the cone (it slides from there, with the sense it reached), a contact's normal
   force reaches zero (it opens), or an open contact's overlap returns to zero (it closes);
@@ -56,6 +60,7 @@ slide_tol)``. ``n_rolled``: contacts rolling-sticking at the start that reached 
 """
 from __future__ import annotations
 
+import hashlib
 import logging
 
 import numpy as np
@@ -70,6 +75,7 @@ from .linear import U_MAX, ContactState, LinearResponse, LinearSolver
 log = logging.getLogger(__name__)
 
 MAX_PIVOTS = 200      # state changes at one load before the state is taken as it is
+CYCLE_CHECK_FROM = 10  # pivots at one load after which a repeated state is looked for
 MAX_RESIDUAL = 1e-6
 MAX_EVENTS = 2000
 STALL_EVENTS = 200    # events in a row without the load advancing: no quasi-static branch
@@ -371,9 +377,33 @@ def path_response(lr: LinearResponse, F, *, slide_tol=LAYER_SLIDING_TOL, max_eve
                 rolling[c] = False; rsign[c] = 0.0; m[c] = 0.0
         update(c)
 
+    def digest():
+        """Digest of everything the pivoting changes (what the next pivots depend on)."""
+        h = hashlib.blake2b(digest_size=16)
+        for a in (active, sliding, sign, fn, ft, gap, slid, opened, closed) + (
+                () if ro is None else (rolling, rsign, m, rolled)):
+            h.update(a.tobytes())
+        return h.digest()
+
     while events < max_events:
         mechanism = False
-        for _pivot in range(max_pivots):
+        pivot, seen = 0, {}
+        while True:
+            if pivot >= max_pivots:
+                unresolved += 1
+                break
+            if pivot >= CYCLE_CHECK_FROM:
+                # a state met before at this load: the pivots from there repeat it with that
+                # period (they depend on nothing else), so jump by whole periods towards
+                # max_pivots: the same state and the same bits as pivoting on
+                first = seen.setdefault(digest(), pivot)
+                if first < pivot:
+                    jump = (max_pivots - pivot) // (pivot - first) * (pivot - first)
+                    seen = {}
+                    if jump:
+                        pivot += jump
+                        continue
+            pivot += 1
             u, res = solver.solve(F, y, changes)
             if (not np.isfinite(res) or res > MAX_RESIDUAL
                     or np.abs(u.reshape(-1, 3)[:, :2]).max() * (1.0 - lam) > U_MAX):
@@ -401,8 +431,6 @@ def path_response(lr: LinearResponse, F, *, slide_tol=LAYER_SLIDING_TOL, max_eve
                 change_to(4, c, dft)
             else:                                   # 2 slides, 3 opens, 4 closes
                 change_to(why - 1, c, dft)
-        else:
-            unresolved += 1
         if mechanism:
             status = 2
             break
