@@ -2,7 +2,7 @@
 
 Usage: python benchmarks/paper_walltime.py [--config config.yaml] [--cores 2] [--flowing-from 0.98]
            [--alpha-c GG=23,RL=15.5,AV=15.5] [--settle GG=60,RL=150,AV=370] [--scale paper]
-           [--calibrate] [--flowing-factor 1] [--direct-s 0]
+           [--calibrate] [--flowing-factor 1] [--direct-s 0] [--respond-near-s GG=450]
 
 Builds the DAG of the scale's jobs (config.yaml resolved as the workflow resolves it) and
 list-schedules it on ``--cores`` cores (a ready job goes to a free core, the one with the
@@ -11,7 +11,8 @@ per rule (the sum of its jobs' costs, CPU) and in total (the schedule's makespan
 rounds of the alpha_c scan (each round waits for the one before).
 
 Per-job costs: the rules' cost models (workflow/resources.yaml, incline.workflow.resources:
-fitted to benchmarks at N <= 1600 on the shared 2-core machine) at the scale's N. A layer's
+fitted to benchmarks at N <= 1600 on the shared 2-core machine; the incremental response's
+per grain and (load, theta) measured at N = 3600) at the scale's N. A layer's
 cost needs its simulated time T: a flowing layer runs to max_time (AV: plus its flow stage,
 the model's envelope); a static layer stops after its settling time ``--settle`` (time
 units after the protocol's start of the whole-layer dynamics; defaults from docs/prepare.md,
@@ -43,6 +44,12 @@ from incline.workflow.design import afmt, alphas_from_fractions, check_fractions
 ROOT = Path(__file__).resolve().parents[1]
 #: measured single-thread wall times of static layers at N = 3600, alpha 0 (docs/prepare.md)
 MEASURED_STATIC_3600 = {"RL": 19.2, "AV": 73.6, "GG": 134.8}
+#: measured CPU seconds of one respond job at N = 3600 (incremental, 13 loads x 5 thetas, the
+#: rule's command; benchmarks/response_cost.py, docs/response.md "Cost at the paper scale"):
+#: the mean of the layers at alpha 10 and 14.5 (RL 4.03, 5.92; AV 4.64, 4.55) and 10 (GG 5.10),
+#: seed 0. GG near its alpha_c is not in it (at 22 deg one path of the 65 took 433 s): see
+#: --respond-near-s
+MEASURED_RESPOND_3600 = {"RL": 4.98, "AV": 4.60, "GG": 5.10}
 
 
 def pairs(text, cast=float):
@@ -116,13 +123,18 @@ def main(argv=None):
     ap.add_argument("--direct-s", type=float, default=0.0)
     ap.add_argument("--calibrate", action="store_true",
                     help="divide each preparation's layer costs by the model / measured ratio "
-                         "of its static layer at N = 3600 (MEASURED_STATIC_3600)")
+                         "of its static layer at N = 3600 (MEASURED_STATIC_3600), and its "
+                         "respond costs by that of its respond jobs (MEASURED_RESPOND_3600)")
     ap.add_argument("--flowing-factor", type=float, default=1.0,
                     help="a flowing layer costs this fraction of the model's run to max_time "
                          "(0.2: issue 17's target for an early flowing criterion)")
+    ap.add_argument("--respond-near-s", default="",
+                    help="PREP=S,...: a respond job of a layer at >= 0.9 alpha_c costs S seconds "
+                         "(e.g. GG=450: the measured GG layer at 22 deg, docs/response.md)")
     args = ap.parse_args(argv)
     P = resolved_scale(args.scale, args.config)
     true_ac, settle = pairs(args.alpha_c), pairs(args.settle)
+    near_s = pairs(args.respond_near_s) if args.respond_near_s else {}
     fitted = R.load(ROOT / "workflow/resources.yaml")
     models = fitted["models"]
     pm = models["prepare"]
@@ -133,6 +145,18 @@ def main(argv=None):
 
     calib = {p: (model_layer_s(p, 3600, P["max_time"], True) / m if args.calibrate else 1.0)
              for p, m in MEASURED_STATIC_3600.items()}
+
+    def model_respond_s(method, N, loads, thetas):
+        """The respond model: the linear job's, plus the method's per grain and (load, theta)."""
+        per = {"incremental": fitted.get("incremental_response_s_per_grain_load",
+                                         R.INCREMENTAL_S_PER_GRAIN_LOAD),
+               "dynamic": fitted.get("dynamic_response_s_per_grain_load",
+                                     R.DYNAMIC_S_PER_GRAIN_LOAD)}.get(method, 0.0)
+        return (R.model_seconds(models["respond"], {"N": N, "loads": loads, "thetas": thetas})
+                + per * N * loads * thetas)
+
+    calib_respond = {p: (model_respond_s("incremental", 3600, 13, 5) / m if args.calibrate else 1.0)
+                     for p, m in MEASURED_RESPOND_3600.items()}
 
     def layer_s(prep, N, max_time, static):
         s = model_layer_s(prep, N, max_time, static) / calib[prep]
@@ -187,10 +211,8 @@ def main(argv=None):
     _, batches = load_batches(int(P["n_loads"]), P["load_batch"])
     loads = int(P["n_loads"]) / len(batches)
     thetas = len(P["thetas"])
-    respond_s = (R.model_seconds(models["respond"], {"N": N, "loads": loads, "thetas": thetas})
-                 + (R.INCREMENTAL_S_PER_GRAIN_LOAD if P["method"] == "incremental" else
-                    R.DYNAMIC_S_PER_GRAIN_LOAD if P["method"] == "dynamic" else 0.0)
-                 * N * loads * thetas)
+    respond_s = {p: model_respond_s(P["method"], N, loads, thetas) / calib_respond[p]
+                 for p in P["preps"]}
     layers, static_layers, fanin = [], defaultdict(list), []
     for p in P["preps"]:
         gate = [last_round[p]] if P["alpha_fractions"] is not None else []
@@ -203,7 +225,9 @@ def main(argv=None):
                     static_layers[(p, a)].append(j)
     outcomes = dag.add("outcomes", "outcomes", files_s("outcomes", len(layers)), layers)
     for (p, a), js in static_layers.items():
-        resp = [dag.add(f"respond {j} {b}", "respond", respond_s, [outcomes]) for j in js for b in batches]
+        cost = near_s.get(p, respond_s[p]) if frac_of[p].get(a, 0.0) >= 0.9 else respond_s[p]
+        resp = [dag.add(f"respond {j} {b}", "respond", cost, [outcomes])
+                for j in js for b in batches]
         prof = dag.add(f"profiles {p} {a}", "profiles", files_s("profiles", len(resp)), resp)
         fanin.append(dag.add(f"fit {p} {a}", "fit", R.model_seconds(models["fit"], {}), [prof]))
         direct = [dag.add(f"elastic_direct {j}", "elastic_direct", args.direct_s, [outcomes]) for j in js]
@@ -227,12 +251,17 @@ def main(argv=None):
     print(f"assumed: sharp transition at alpha_c {true_ac}; static layers settle after {settle} "
           f"time units; study layers at >= {args.flowing_from} alpha_c flowing; flowing layers at "
           f"{args.flowing_factor} x the run to max_time; "
-          + ("layer costs calibrated to the measured static layers" if args.calibrate
-             else "layer costs from the model, uncalibrated"))
+          + ("layer and respond costs calibrated to the measured jobs at N = 3600" if args.calibrate
+             else "layer and respond costs from the model, uncalibrated"))
     print("\nthe model against measured static layers at N = 3600, alpha 0, one thread:")
     for p, meas in MEASURED_STATIC_3600.items():
         pred = model_layer_s(p, 3600, P["max_time"], True)
         print(f"  {p}: model {pred:6.1f} s, measured {meas:6.1f} s, ratio {pred / meas:.2f}")
+    print("the respond model against its measured jobs at N = 3600 (incremental, 13 loads x 5 "
+          "thetas, CPU; benchmarks/response_cost.py):")
+    for p, meas in MEASURED_RESPOND_3600.items():
+        pred = model_respond_s("incremental", 3600, 13, 5)
+        print(f"  {p}: model {pred:6.2f} s, measured {meas:6.2f} s, ratio {pred / meas:.2f}")
     print("\nthe alpha_c scan (each round waits for the one before):")
     for p, (per_round, status) in rounds_of.items():
         ends = [span[f"round {p} {k}"][1] for k in range(len(per_round))]

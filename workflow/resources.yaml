@@ -97,6 +97,11 @@ safety:
   mem_factor: 1.5
   mem_extra_mb: 200
 dynamic_response_s_per_grain_load: 0.004111
+# the incremental path per grain and (load, theta) on top of the linear model: measured at
+# N = 3600 (benchmarks/response_cost.py: the mean job, 4.85 s CPU for 13 loads x 5 thetas,
+# less the linear model's 2.34 s, / (3600 x 65)); written by `incline resources` from
+# incline.workflow.resources.INCREMENTAL_S_PER_GRAIN_LOAD
+incremental_response_s_per_grain_load: 1.073e-05
 models:
   prepare:
     runtime_s:

@@ -75,7 +75,7 @@ from .linear import U_MAX, ContactState, LinearResponse, LinearSolver
 log = logging.getLogger(__name__)
 
 MAX_PIVOTS = 200      # state changes at one load before the state is taken as it is
-CYCLE_CHECK_FROM = 10  # pivots at one load after which a repeated state is looked for
+CYCLE_CHECK_FROM = 2   # pivots at one load after which a repeated state is looked for
 MAX_RESIDUAL = 1e-6
 MAX_EVENTS = 2000
 STALL_EVENTS = 200    # events in a row without the load advancing: no quasi-static branch

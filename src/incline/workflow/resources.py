@@ -74,9 +74,11 @@ SAFETY = {
 #: benchmark
 DYNAMIC_S_PER_GRAIN_LOAD = 14.8 / 3600
 #: the incremental Coulomb path per grain and per (load, theta), seconds, on top of the
-#: linear model: the costliest layer measured (GG near alpha_c, 972 grains, 45 (load,
-#: theta); docs/cluster.md, "The models"); no workflow benchmark
-INCREMENTAL_S_PER_GRAIN_LOAD = 5.8 / 45 / 972
+#: linear model: the mean respond job measured at N = 3600 (4.85 s of CPU for 13 loads x 5
+#: thetas: RL and AV at alpha 10 and 14.5, GG at 10; benchmarks/response_cost.py,
+#: docs/response.md "Cost at the paper scale") less the linear model's 2.34 s, per 3600 x 65;
+#: GG near alpha_c costs far more (docs/response.md); no workflow benchmark
+INCREMENTAL_S_PER_GRAIN_LOAD = 1.073e-05
 
 P_GRID = np.round(np.arange(0.70, 1.801, 0.01), 2)
 
@@ -400,6 +402,8 @@ def predict(fitted, P):
     prepare_scan {rule: {prep: {...}}}.  ``fitted`` is the content of the YAML file."""
     models, safety = fitted["models"], {**SAFETY, **fitted.get("safety", {})}
     dynamic = fitted.get("dynamic_response_s_per_grain_load", DYNAMIC_S_PER_GRAIN_LOAD)
+    incremental = fitted.get("incremental_response_s_per_grain_load",
+                             INCREMENTAL_S_PER_GRAIN_LOAD)
     out = {}
     for rule, job in worst_jobs(P).items():
         model = models[MODEL_OF_RULE.get(rule, rule)]
@@ -414,7 +418,7 @@ def predict(fitted, P):
             continue
         seconds = model_seconds(model, job)
         if rule == "respond" and job["method"] in ("dynamic", "incremental"):
-            per = dynamic if job["method"] == "dynamic" else INCREMENTAL_S_PER_GRAIN_LOAD
+            per = dynamic if job["method"] == "dynamic" else incremental
             seconds += per * job["N"] * job["loads"] * job["thetas"]
         minutes, mem = request(seconds, model_mb(model, job), rule, safety)
         out[rule] = {"runtime": minutes, "mem_mb": mem, "seconds": round(seconds, 1)}
@@ -493,6 +497,7 @@ def build(bench_dirs, command="", note=""):
         "sources": sources,
         "safety": SAFETY,
         "dynamic_response_s_per_grain_load": DYNAMIC_S_PER_GRAIN_LOAD,
+        "incremental_response_s_per_grain_load": INCREMENTAL_S_PER_GRAIN_LOAD,
         "models": fit(jobs),
         "validation": validation,
     })
