@@ -47,12 +47,15 @@ def main():
         sim.pft, sim.pfn, m.kn, m.kt, m.mu, sim.dt, sim.L, False, sim.max_overlap_frac, bad, gx, gy,
         sim.extfx, sim.extfy, sim.fx, sim.fy, sim.tq, *sim._rolling_args()),
         a.steps)))
-    rows.append(("kick + drift", cpu_per_call(lambda: K.kick_drift(
-        sim.x, sim.y, sim.vx, sim.vy, sim.w, sim.fx, sim.fy, sim.tq, 1 / sim.mass, 1 / sim.inertia, sim.fixed,
-        sim.img, sim.xb, sim.yb, 0.0, sim.L, 0.0, sim.y_lo, sim.y_hi, sim.skin, flags), a.steps)))
-    rows.append(("final kick", cpu_per_call(lambda: K.final_kick(
-        sim.vx, sim.vy, sim.w, sim.fx, sim.fy, sim.tq, 1 / sim.mass, 1 / sim.inertia, sim.fixed, 0.0, 0.0),
-        a.steps)))
+    im, ii, rt = 1 / sim.mass, 1 / sim.inertia, np.zeros(0)
+
+    def grain_pass(total, final, drift):
+        return lambda: K.grain_pass_serial(
+            sim.x, sim.y, sim.vx, sim.vy, sim.w, sim.fx, sim.fy, sim.tq, rt, None, sim.radius,
+            sim.mass, im, ii, sim.fixed, sim.img, sim.xb, sim.yb, gx, gy, sim.extfx, sim.extfy,
+            0.0, sim.L, 0.0, sim.y_lo, sim.y_hi, sim.skin, flags, total, final, drift)
+    rows.append(("kick + drift", cpu_per_call(grain_pass(None, None, True), a.steps)))
+    rows.append(("final kick", cpu_per_call(grain_pass(None, True, None), a.steps)))
     rows.append(("static-criterion measure", cpu_per_call(lambda: K.equilibrium_measures(
         sim.fx, sim.fy, sim.tq, sim.vx, sim.vy, sim.w, sim.mass, sim.inertia, sim.radius, sim.fixed,
         1.0), a.steps)))

@@ -18,6 +18,7 @@ is the model without rolling resistance, the same operations, at the same speed.
 from __future__ import annotations
 
 import math
+import types
 
 import numpy as np
 from numba import njit, prange
@@ -311,23 +312,20 @@ def pair_forces(x, y, vx, vy, w, radius, pi, pj, xi, eta, pfx, pfy, pft, pfn,
 
 
 @njit(**NUMBA_OPTS)
-def pair_forces_scatter(x, y, vx, vy, w, radius, mass, pi, pj, xi, eta, pft, pfn, kn, kt, mu,
-                        dt, L, update_history, max_overlap_frac, bad, gx, gy, extfx, extfy,
-                        fx, fy, tq, xr, pmr, kr, mu_r):
-    """One-thread fusion of pair_forces and accumulate, bit-identical to them.
-
-    Pairs are sorted by (i, j), so scanning them in order adds each grain's contacts in
-    order of partner index, as accumulate's CSR does; the sums start at zero and gravity
-    and external forces are added last, as there (rolling moments, mu_r > 0: summed apart
-    and added after the tangential torque, as there).
-    """
+def _pair_sums(x, y, vx, vy, w, radius, pi, pj, xi, eta, pft, pfn, kn, kt, mu, dt, L,
+               update_history, max_overlap_frac, bad, fx, fy, tq, rt, xr, pmr, kr, mu_r):
+    """The pair loop of pair_forces_scatter (one thread): every pair's contact law (pft, pfn,
+    springs; pmr, xr with mu_r > 0), and per grain the sums of its contact forces (fx, fy)
+    and of its pairs' f_t (tq), and with mu_r > 0 its rolling moments (rt, unused without),
+    each in order of partner index. Gravity, external forces and the lever arm are the
+    caller's (grain_pass with total=True)."""
     n = radius.shape[0]
-    if xr is not None:
-        rt = np.zeros(n)
     for g in range(n):
         fx[g] = 0.0
         fy[g] = 0.0
         tq[g] = 0.0
+        if xr is not None:
+            rt[g] = 0.0
     h = 0.5 * L
     for p in range(pi.shape[0]):
         # _pair_law written out: through the helper (a tuple returned per pair) this loop
@@ -396,13 +394,30 @@ def pair_forces_scatter(x, y, vx, vy, w, radius, mass, pi, pj, xi, eta, pft, pfn
                 xr[p] = rr
             rt[i] -= mr
             rt[j] += mr
-    for g in range(n):
-        fx[g] = fx[g] + mass[g] * gx + extfx[g]
-        fy[g] = fy[g] + mass[g] * gy + extfy[g]
-        if xr is not None:
-            tq[g] = -radius[g] * tq[g] + rt[g]
-        else:
-            tq[g] = -radius[g] * tq[g]
+
+
+@njit(**NUMBA_OPTS)
+def pair_forces_scatter(x, y, vx, vy, w, radius, mass, pi, pj, xi, eta, pft, pfn, kn, kt, mu,
+                        dt, L, update_history, max_overlap_frac, bad, gx, gy, extfx, extfy,
+                        fx, fy, tq, xr, pmr, kr, mu_r):
+    """One-thread fusion of pair_forces and accumulate, bit-identical to them.
+
+    Pairs are sorted by (i, j), so scanning them in order adds each grain's contacts in
+    order of partner index, as accumulate's CSR does; the sums start at zero and gravity
+    and external forces are added last, as there (rolling moments, mu_r > 0: summed apart
+    and added after the tangential torque, as there).
+    """
+    n = radius.shape[0]
+    rt = np.zeros(n if xr is not None else 0)
+    _pair_sums(x, y, vx, vy, w, radius, pi, pj, xi, eta, pft, pfn, kn, kt, mu, dt, L,
+               update_history, max_overlap_frac, bad, fx, fy, tq, rt, xr, pmr, kr, mu_r)
+    # totals only: the kick and drift arguments are not read (placeholders of their types)
+    fixed = np.zeros(n, np.uint8)
+    img = np.zeros(0, np.int64)
+    flags = np.zeros(3, np.int64)
+    grain_pass_serial(x, y, vx, vy, w, fx, fy, tq, rt, xr, radius, mass, mass, mass, fixed,
+                      img, x, y, gx, gy, extfx, extfy, dt, L, 0.0, 0.0, 0.0, 0.0, flags,
+                      True, None, None)
 
 
 @njit(parallel=True, **NUMBA_OPTS)
@@ -431,62 +446,86 @@ def accumulate(radius, mass, ptr, pair, sign, pfx, pfy, pft, gx, gy, extfx, extf
             tq[g] = -radius[g] * st
 
 
-@njit(parallel=True, **NUMBA_OPTS)
-def kick_drift(x, y, vx, vy, w, fx, fy, tq, inv_mass, inv_inertia, fixed, img, xb, yb,
-               dt, L, gamma, y_lo, y_hi, skin, flags):
-    """First half of a velocity-Verlet step for mobile grains: a kick of dt/2, then a
-    drift of dt, with x wrapped into [0, L) and its image counter updated. Global viscous
-    damping -gamma m v (and -gamma I w) acts in the kicks (gamma = 0 outside relaxation).
-    Accelerations are forces times the inverse mass (inertia): a division per grain and
-    component took 3/4 of the kicks' time.
+def _grain_pass(x, y, vx, vy, w, fx, fy, tq, rt, xr, radius, mass, inv_mass, inv_inertia, fixed,
+                img, xb, yb, gx, gy, extfx, extfy, dt, L, gamma, y_lo, y_hi, skin, flags,
+                total, final, drift):
+    """One pass over the grains doing, for each, the stages asked for (``total``,
+    ``final``, ``drift``: True to do it, None to skip it; like xr = None, a None is
+    compiled out, so that each combination is its own plain loop):
 
-    flags[0]: grains whose displacement since the last list build exceeds skin/2;
-    flags[1]: a NaN grain (index + 1); flags[2]: a grain out of [y_lo, y_hi] (index + 1).
+    * total: its net force and torque from its contact sums (_pair_sums): fx += m gx +
+      extfx, fy += m gy + extfy (gravity and external force added last), tq = -R tq
+      (+ rt, its rolling moments, when xr is not None);
+    * final (mobile grains): the second half kick of velocity Verlet, v += (dt/2)(F/m -
+      gamma v), w += (dt/2)(T/I - gamma w) (damping on the half-step velocity);
+    * drift (mobile grains): the first half of a velocity-Verlet step: the same half kick,
+      then a drift of dt, x wrapped into [0, L) and its image counter updated. flags[0]:
+      grains whose displacement since the last list build (xb, yb) exceeds skin/2;
+      flags[1]: a NaN grain (index + 1); flags[2]: a grain out of [y_lo, y_hi] (index + 1).
+
+    Global viscous damping -gamma m v (-gamma I w) acts in the kicks (gamma = 0 outside
+    relaxation); accelerations are forces times the inverse mass (inertia): a division per
+    grain and component took 3/4 of the kicks' time. Compiled twice: ``grain_pass``
+    (parallel) and ``grain_pass_serial`` (one thread, no parallel launch). Measured
+    (benchmarks/dem_profile.py): one stage per call is fastest (doing several in one pass
+    was 2-3x slower than the separate passes), and the body must stay a plain loop
+    (inlined per-grain helpers taking the arrays made it 8x slower: reference counting of
+    the arrays in the loop).
     """
-    n = x.shape[0]
     hdt = 0.5 * dt
     lim = 0.25 * skin * skin
     moved = 0
-    for g in prange(n):
+    for g in prange(x.shape[0]):
+        if total is not None:
+            fx[g] = fx[g] + mass[g] * gx + extfx[g]
+            fy[g] = fy[g] + mass[g] * gy + extfy[g]
+            if xr is not None:
+                tq[g] = -radius[g] * tq[g] + rt[g]
+            else:
+                tq[g] = -radius[g] * tq[g]
         if fixed[g]:
             continue
-        ax = fx[g] * inv_mass[g] - gamma * vx[g]
-        ay = fy[g] * inv_mass[g] - gamma * vy[g]
-        aw = tq[g] * inv_inertia[g] - gamma * w[g]
-        vx[g] += hdt * ax
-        vy[g] += hdt * ay
-        w[g] += hdt * aw
-        xn = x[g] + dt * vx[g]
-        if xn >= L:
-            xn -= L
-            img[g] += 1
-        elif xn < 0.0:
-            xn += L
-            img[g] -= 1
-        x[g] = xn
-        y[g] += dt * vy[g]
-        if not (math.isfinite(x[g]) and math.isfinite(y[g]) and math.isfinite(w[g])):
-            flags[1] = g + 1
-        elif y[g] < y_lo or y[g] > y_hi:
-            flags[2] = g + 1
-        ddx = x[g] - xb[g]
-        ddx = _min_image(ddx, L)
-        ddy = y[g] - yb[g]
-        if ddx * ddx + ddy * ddy > lim:
-            moved += 1
-    flags[0] = moved
+        if final is not None:
+            vx[g] += hdt * (fx[g] * inv_mass[g] - gamma * vx[g])
+            vy[g] += hdt * (fy[g] * inv_mass[g] - gamma * vy[g])
+            w[g] += hdt * (tq[g] * inv_inertia[g] - gamma * w[g])
+        if drift is not None:
+            vx[g] += hdt * (fx[g] * inv_mass[g] - gamma * vx[g])
+            vy[g] += hdt * (fy[g] * inv_mass[g] - gamma * vy[g])
+            w[g] += hdt * (tq[g] * inv_inertia[g] - gamma * w[g])
+            xn = x[g] + dt * vx[g]
+            if xn >= L:
+                xn -= L
+                img[g] += 1
+            elif xn < 0.0:
+                xn += L
+                img[g] -= 1
+            x[g] = xn
+            y[g] += dt * vy[g]
+            if not (math.isfinite(x[g]) and math.isfinite(y[g]) and math.isfinite(w[g])):
+                flags[1] = g + 1
+            elif y[g] < y_lo or y[g] > y_hi:
+                flags[2] = g + 1
+            ddx = x[g] - xb[g]
+            ddx = _min_image(ddx, L)
+            ddy = y[g] - yb[g]
+            if ddx * ddx + ddy * ddy > lim:
+                moved += 1
+    if drift is not None:
+        flags[0] = moved
 
 
-@njit(parallel=True, **NUMBA_OPTS)
-def final_kick(vx, vy, w, fx, fy, tq, inv_mass, inv_inertia, fixed, dt, gamma):
-    """Second half kick of velocity Verlet (damping on the half-step velocity)."""
-    hdt = 0.5 * dt
-    for g in prange(vx.shape[0]):
-        if fixed[g]:
-            continue
-        vx[g] += hdt * (fx[g] * inv_mass[g] - gamma * vx[g])
-        vy[g] += hdt * (fy[g] * inv_mass[g] - gamma * vy[g])
-        w[g] += hdt * (tq[g] * inv_inertia[g] - gamma * w[g])
+def _renamed(f, name):
+    """A copy of function f under another name (numba caches compiled code by name: the
+    parallel and the one-thread compilation of one function need two)."""
+    c = types.FunctionType(f.__code__, f.__globals__, name, f.__defaults__, f.__closure__)
+    c.__qualname__ = name
+    c.__doc__ = f.__doc__
+    return c
+
+
+grain_pass = njit(parallel=True, **NUMBA_OPTS)(_renamed(_grain_pass, "grain_pass"))
+grain_pass_serial = njit(**NUMBA_OPTS)(_renamed(_grain_pass, "grain_pass_serial"))
 
 
 @njit(**NUMBA_OPTS)
@@ -516,6 +555,20 @@ def equilibrium_measures(fx, fy, tq, vx, vy, w, mass, inertia, radius, fixed, g)
     return fmax, tmax, ke
 
 
+@njit(inline="always", **NUMBA_OPTS)
+def _static_check(fx, fy, tq, vx, vy, w, mass, inertia, radius, fixed, g, force_tol, ke_tol,
+                  held, out):
+    """One check of the static criterion: out[:3] = (max |F|/(m g), max |T|/(m g R),
+    KE per mobile grain); returns the new count of consecutive checks that held."""
+    fm, tm, ke = equilibrium_measures(fx, fy, tq, vx, vy, w, mass, inertia, radius, fixed, g)
+    out[0] = fm
+    out[1] = tm
+    out[2] = ke
+    if fm < force_tol and tm < force_tol and ke < ke_tol:
+        return held + 1
+    return 0
+
+
 @njit(**NUMBA_OPTS)
 def run_kernel(nsteps, x, y, vx, vy, w, fx, fy, tq, img, radius, mass, inertia, fixed,
                extfx, extfy, xb, yb, pi, pj, xi, eta, ptr, pair, sign, pfx, pfy, pft, pfn,
@@ -532,21 +585,30 @@ def run_kernel(nsteps, x, y, vx, vy, w, fx, fy, tq, img, radius, mass, inertia, 
     the static criterion held for hold_checks consecutive checks (hold_checks <= 0
     disables it; checks fall on global steps step0 + s + 1 that are multiples of
     check_every, so they do not depend on when lists are rebuilt), or an error code.
-    out receives [fmax, tmax, ke, bad grain/pair]. serial selects the one-thread fused
-    force kernel (bit-identical to the parallel pair_forces + accumulate). xr, pmr, kr,
-    mu_r: the rolling resistance (xr = pmr = None without it).
+    out receives [fmax, tmax, ke, bad grain/pair]. serial selects the one-thread path:
+    the fused force kernel (pair_forces_scatter's halves) and grain_pass_serial, plain
+    loops without the parallel kernels' launches, which cost about 3 us a step whatever
+    the size, most of the step of a GG drop region of 20-60 grains; bit-identical to the
+    parallel path. xr, pmr, kr, mu_r: the rolling resistance (xr = pmr = None without it).
     """
     flags = np.zeros(3, np.int64)
     bad = -np.ones(1, np.int64)
     inv_mass = 1.0 / mass
     inv_inertia = 1.0 / inertia
+    rt = np.zeros(x.shape[0] if serial and xr is not None else 0)
     g = math.sqrt(gx * gx + gy * gy)
     if g == 0.0:
         g = 1.0
     for s in range(nsteps):
         if s > 0 or not midstep:
-            kick_drift(x, y, vx, vy, w, fx, fy, tq, inv_mass, inv_inertia, fixed, img, xb, yb,
-                       dt, L, gamma, y_lo, y_hi, skin, flags)
+            if serial:
+                grain_pass_serial(x, y, vx, vy, w, fx, fy, tq, rt, xr, radius, mass, inv_mass,
+                                  inv_inertia, fixed, img, xb, yb, gx, gy, extfx, extfy, dt, L,
+                                  gamma, y_lo, y_hi, skin, flags, None, None, True)
+            else:
+                grain_pass(x, y, vx, vy, w, fx, fy, tq, rt, xr, radius, mass, inv_mass,
+                           inv_inertia, fixed, img, xb, yb, gx, gy, extfx, extfy, dt, L, gamma,
+                           y_lo, y_hi, skin, flags, None, None, True)
             if flags[1] > 0:
                 out[3] = flags[1] - 1
                 return ERR_NAN, s, held
@@ -555,29 +617,31 @@ def run_kernel(nsteps, x, y, vx, vy, w, fx, fy, tq, img, radius, mass, inertia, 
                 return ERR_BOX, s, held
             if flags[0] > 0:
                 return RUN_REBUILD, s, held
-        if serial:
-            pair_forces_scatter(x, y, vx, vy, w, radius, mass, pi, pj, xi, eta, pft, pfn, kn, kt,
-                                mu, dt, L, True, max_overlap_frac, bad, gx, gy, extfx, extfy,
-                                fx, fy, tq, xr, pmr, kr, mu_r)
+        if serial:   # pair_forces_scatter's two halves, the totals before the overlap test
+            _pair_sums(x, y, vx, vy, w, radius, pi, pj, xi, eta, pft, pfn, kn, kt, mu, dt, L,
+                       True, max_overlap_frac, bad, fx, fy, tq, rt, xr, pmr, kr, mu_r)
+            grain_pass_serial(x, y, vx, vy, w, fx, fy, tq, rt, xr, radius, mass, inv_mass,
+                              inv_inertia, fixed, img, xb, yb, gx, gy, extfx, extfy, dt, L,
+                              gamma, y_lo, y_hi, skin, flags, True, None, None)
         else:
             pair_forces(x, y, vx, vy, w, radius, pi, pj, xi, eta, pfx, pfy, pft, pfn,
                         kn, kt, mu, dt, L, True, max_overlap_frac, bad, xr, pmr, kr, mu_r)
         if bad[0] >= 0:
             out[3] = bad[0]
             return ERR_OVERLAP, s + 1, held
-        if not serial:
+        if serial:
+            grain_pass_serial(x, y, vx, vy, w, fx, fy, tq, rt, xr, radius, mass, inv_mass,
+                              inv_inertia, fixed, img, xb, yb, gx, gy, extfx, extfy, dt, L,
+                              gamma, y_lo, y_hi, skin, flags, None, True, None)
+        else:
             accumulate(radius, mass, ptr, pair, sign, pfx, pfy, pft, gx, gy, extfx, extfy,
                        fx, fy, tq, pmr, mu_r)
-        final_kick(vx, vy, w, fx, fy, tq, inv_mass, inv_inertia, fixed, dt, gamma)
+            grain_pass(x, y, vx, vy, w, fx, fy, tq, rt, xr, radius, mass, inv_mass,
+                       inv_inertia, fixed, img, xb, yb, gx, gy, extfx, extfy, dt, L, gamma,
+                       y_lo, y_hi, skin, flags, None, True, None)
         if hold_checks > 0 and (step0 + s + 1) % check_every == 0:
-            fm, tm, ke = equilibrium_measures(fx, fy, tq, vx, vy, w, mass, inertia, radius, fixed, g)
-            out[0] = fm
-            out[1] = tm
-            out[2] = ke
-            if fm < force_tol and tm < force_tol and ke < ke_tol:
-                held += 1
-                if held >= hold_checks:
-                    return RUN_STATIC, s + 1, held
-            else:
-                held = 0
+            held = _static_check(fx, fy, tq, vx, vy, w, mass, inertia, radius, fixed, g,
+                                 force_tol, ke_tol, held, out)
+            if held >= hold_checks:
+                return RUN_STATIC, s + 1, held
     return RUN_DONE, nsteps, held
