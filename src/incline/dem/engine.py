@@ -297,23 +297,24 @@ class Simulation:
         fewer than SERIAL_BELOW grains run on one thread (results do not depend on the
         number of threads: every force sum has a fixed order).
         """
-        with self._threads():
-            return self._run(nsteps, gamma, criterion, _held)
+        with self._threads() as nt:
+            return self._run(nsteps, gamma, criterion, _held, nt == 1)
 
     @contextlib.contextmanager
     def _threads(self):
-        """One thread for small systems (see SERIAL_BELOW), all threads otherwise."""
+        """One thread for small systems (see SERIAL_BELOW), all threads otherwise; yields
+        the number of threads the kernels run on."""
         nt = numba.get_num_threads()
         if self.n < self.serial_below and nt > 1:
             numba.set_num_threads(1)
             try:
-                yield
+                yield 1
             finally:
                 numba.set_num_threads(nt)
         else:
-            yield
+            yield nt
 
-    def _run(self, nsteps, gamma, criterion, _held):
+    def _run(self, nsteps, gamma, criterion, _held, serial):
         m = self.model
         gx, gy = self.gravity
         out = np.zeros(4)
@@ -334,7 +335,7 @@ class Simulation:
                 self.pfx, self.pfy, self.pft, self.pfn, m.kn, m.kt, m.mu, self.dt, self.L, gx, gy,
                 float(gamma), self.skin, self.y_lo, self.y_hi, self.max_overlap_frac,
                 check_every, ftol, ketol, hold_checks, held, midstep, self.step,
-                numba.get_num_threads() == 1, out, *self._rolling_args())
+                serial, out, *self._rolling_args())
             done += k
             self.step += k
             self.time = self.step * self.dt

@@ -147,8 +147,9 @@ def _relax_drop(deposit: Deposit, g: int, cfg: PrepareConfig, crit: StaticCriter
             return (math.hypot(ddx, sim.y[lg] - y_start),
                     float(np.max(np.hypot(sim.unwrapped_x()[movable] - ux0, sim.y[movable] - y0))))
 
-        def ended():
-            moved, spread = travel()
+        def ended(tr=None):
+            """The region's end test, on travel() (or tr, travel() of the present state)."""
+            moved, spread = travel() if tr is None else tr
             return moved > 0.5 * cfg.gg_active_radius or spread > limit
 
         stats["drop_regions"] += 1
@@ -158,13 +159,14 @@ def _relax_drop(deposit: Deposit, g: int, cfg: PrepareConfig, crit: StaticCriter
             status = _region_chunk(sim, 0.0 if own else cfg.gg_gamma, crit, piece,
                                    ended if local else lambda: False)
             own = _switched(sim, cfg, own)
-            if local and travel()[1] >= reach:
+            tr = travel() if local else None   # one measure of the state for both tests
+            if local and tr[1] >= reach:
                 replay = True
                 break
             if status == "static":
                 settled = True
                 break
-            if local and ended():
+            if local and ended(tr):
                 break
             if t_drop + sim.time > cfg.gg_max_drop_time:
                 break
