@@ -60,8 +60,12 @@ def build_pairs(x, y, radius, fixed, L, skin):
     """Verlet pair list: all i < j, not both fixed, with centre distance < R_i + R_j + skin.
 
     Cell list of side >= max diameter + skin, periodic along x, covering the grains'
-    actual y range (grains high above the layer only add empty rows). Pairs sorted by
-    (i, j). Falls back to the O(N^2) loop when fewer than 3 cells fit along x.
+    actual y range (grains high above the layer only add empty rows); the grains are
+    sorted by cell (a counting sort, by index within a cell), so that each cell's grains
+    are scanned as one contiguous run from the first of index > i (a linked list of the
+    cells' grains, a test j > i per candidate and an integer modulo per cell made it 1.3-1.5x
+    slower; benchmarks/dem_profile.py). Pairs sorted by (i, j). Falls back to the O(N^2)
+    loop when fewer than 3 cells fit along x.
     """
     n = x.shape[0]
     rmax = 0.0
@@ -97,11 +101,10 @@ def build_pairs(x, y, radius, fixed, L, skin):
     cwx = L / ncx
     ncy = int((ymax - ymin) / cut) + 1
     ncell = ncx * ncy
-    head = -np.ones(ncell, np.int64)
-    nxt = -np.ones(n, np.int64)
     cx = np.empty(n, np.int64)
     cy = np.empty(n, np.int64)
-    for i in range(n - 1, -1, -1):
+    start = np.zeros(ncell + 1, np.int64)
+    for i in range(n):
         ix = int(x[i] / cwx)
         if ix >= ncx:
             ix = ncx - 1
@@ -112,27 +115,57 @@ def build_pairs(x, y, radius, fixed, L, skin):
             iy = ncy - 1
         cx[i] = ix
         cy[i] = iy
-        c = iy * ncx + ix
-        nxt[i] = head[c]
-        head[c] = i
+        start[iy * ncx + ix + 1] += 1
+    for c in range(ncell):
+        start[c + 1] += start[c]
+    fill = start[:-1].copy()
+    grain = np.empty(n, np.int64)   # grains by cell, in index order within a cell
+    sx = np.empty(n)
+    sy = np.empty(n)
+    sr = np.empty(n)
+    sf = np.empty(n, np.uint8)
+    for i in range(n):
+        c = cy[i] * ncx + cx[i]
+        k = fill[c]
+        fill[c] += 1
+        grain[k] = i
+        sx[k] = x[i]
+        sy[k] = y[i]
+        sr[k] = radius[i]
+        sf[k] = fixed[i]
     buf = np.empty(64, np.int64)
     for i in range(n):
         nb = 0
+        xi_ = x[i]
+        yi_ = y[i]
+        ri_ = radius[i]
+        fi_ = fixed[i]
         for ddy in range(-1, 2):
             jy = cy[i] + ddy
             if jy < 0 or jy >= ncy:
                 continue
             for ddx in range(-1, 2):
-                jx = (cx[i] + ddx) % ncx
-                j = head[jy * ncx + jx]
-                while j >= 0:
-                    if j > i and not (fixed[i] and fixed[j]):
-                        if _within_cutoff(x, y, radius, L, skin, i, j):
+                jx = cx[i] + ddx   # periodic along x (ncx >= 3): no integer division
+                if jx < 0:
+                    jx += ncx
+                elif jx >= ncx:
+                    jx -= ncx
+                c = jy * ncx + jx
+                k0 = start[c]
+                k1 = start[c + 1]
+                while k0 < k1 and grain[k0] <= i:   # a cell's grains are in index order
+                    k0 += 1
+                for k in range(k0, k1):
+                    j = grain[k]
+                    if not (fi_ and sf[k]):
+                        ddx_ = _min_image(sx[k] - xi_, L)
+                        ddy_ = sy[k] - yi_
+                        rc = ri_ + sr[k] + skin
+                        if ddx_ * ddx_ + ddy_ * ddy_ < rc * rc:
                             if nb == buf.shape[0]:
                                 buf = np.concatenate((buf, np.empty(nb, np.int64)))
                             buf[nb] = j
                             nb += 1
-                    j = nxt[j]
         for a in range(1, nb):  # insertion sort of the few partners, in place
             v = buf[a]
             b = a - 1
