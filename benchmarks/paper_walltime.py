@@ -125,6 +125,10 @@ def main(argv=None):
                     help="divide each preparation's layer costs by the model / measured ratio "
                          "of its static layer at N = 3600 (MEASURED_STATIC_3600), and its "
                          "respond costs by that of its respond jobs (MEASURED_RESPOND_3600)")
+    ap.add_argument("--static-s", default="",
+                    help="PREP=S,...: with --calibrate, calibrate to these measured static layer "
+                         "costs at N = 3600 (one thread, seconds) instead of "
+                         "MEASURED_STATIC_3600, e.g. the engine of a later commit")
     ap.add_argument("--flowing-factor", type=float, default=1.0,
                     help="a flowing layer costs this fraction of the model's run to max_time "
                          "(0.2: issue 17's target for an early flowing criterion)")
@@ -133,6 +137,8 @@ def main(argv=None):
                          "(e.g. GG=450: the measured GG layer at 22 deg, docs/response.md)")
     args = ap.parse_args(argv)
     P = resolved_scale(args.scale, args.config)
+    measured_static = dict(MEASURED_STATIC_3600)
+    measured_static.update(pairs(args.static_s) if args.static_s else {})
     true_ac, settle = pairs(args.alpha_c), pairs(args.settle)
     near_s = pairs(args.respond_near_s) if args.respond_near_s else {}
     fitted = R.load(ROOT / "workflow/resources.yaml")
@@ -144,7 +150,7 @@ def main(argv=None):
         return R.model_seconds(pm, {"prep": prep, "N": N, "T": T})
 
     calib = {p: (model_layer_s(p, 3600, P["max_time"], True) / m if args.calibrate else 1.0)
-             for p, m in MEASURED_STATIC_3600.items()}
+             for p, m in measured_static.items()}
 
     def model_respond_s(method, N, loads, thetas):
         """The respond model: the linear job's, plus the method's per grain and (load, theta)."""
@@ -254,7 +260,7 @@ def main(argv=None):
           + ("layer and respond costs calibrated to the measured jobs at N = 3600" if args.calibrate
              else "layer and respond costs from the model, uncalibrated"))
     print("\nthe model against measured static layers at N = 3600, alpha 0, one thread:")
-    for p, meas in MEASURED_STATIC_3600.items():
+    for p, meas in measured_static.items():
         pred = model_layer_s(p, 3600, P["max_time"], True)
         print(f"  {p}: model {pred:6.1f} s, measured {meas:6.1f} s, ratio {pred / meas:.2f}")
     print("the respond model against its measured jobs at N = 3600 (incremental, 13 loads x 5 "
