@@ -129,6 +129,11 @@ def main(argv=None):
                     help="PREP=S,...: with --calibrate, calibrate to these measured static layer "
                          "costs at N = 3600 (one thread, seconds) instead of "
                          "MEASURED_STATIC_3600, e.g. the engine of a later commit")
+    ap.add_argument("--av-flow-s", type=float, default=0.0,
+                    help="CPU seconds of one AV flow stage at the scale's N (the flow the "
+                         "workflow's AV layers of one seed share, incline.prepare.flow_store): "
+                         "the first AV layer of a seed pays it, the others cost that much less; "
+                         "0: every layer pays its own (no store)")
     ap.add_argument("--flowing-factor", type=float, default=1.0,
                     help="a flowing layer costs this fraction of the model's run to max_time "
                          "(0.2: issue 17's target for an early flowing criterion)")
@@ -174,6 +179,17 @@ def main(argv=None):
     N, scan = int(P["n_grains"]), P["alpha_c"]
     seeds, sseeds = P["seeds"], scan["seeds"]
     dag = Dag()
+    flowed = set()
+
+    def shared_flow(prep, n, seed, cost):
+        """An AV layer's cost with the flow store: the first of (N, seed) computes the flow
+        (the scan's layers come first in the DAG), the others read it."""
+        if prep != "AV" or args.av_flow_s <= 0:
+            return cost
+        if (n, seed) in flowed:
+            return max(cost - args.av_flow_s, 0.0)
+        flowed.add((n, seed))
+        return cost
     # the scan, round by round
     scan_alphas = scan["alphas"]
     last_round, rounds_of, ac_scan = {}, {}, {}
@@ -186,8 +202,10 @@ def main(argv=None):
                 static = a < true_ac[prep]
                 counts[float(a)] = (len(sseeds) * static, len(sseeds))
                 for s in sseeds:
+                    n_scan = int(scan["n_grains"])
                     jobs.append(dag.add(f"scan {prep} {afmt(a)} {s}", "prepare_scan",
-                                        layer_s(prep, int(scan["n_grains"]), scan["max_time"], static),
+                                        shared_flow(prep, n_scan, s,
+                                                    layer_s(prep, n_scan, scan["max_time"], static)),
                                         [prev] if prev else []))
             nxt, status, _ = next_angles(counts, resolution=scan["resolution"], grid=scan["grid"],
                                          round_index=k, max_rounds=scan["max_rounds"])
@@ -225,7 +243,8 @@ def main(argv=None):
         for a in alphas[p]:
             static = frac_of[p].get(a, 0.0) < args.flowing_from and float(a) < true_ac[p]
             for s in seeds:
-                j = dag.add(f"prepare {p} {a} {s}", "prepare", layer_s(p, N, P["max_time"], static), gate)
+                j = dag.add(f"prepare {p} {a} {s}", "prepare",
+                            shared_flow(p, N, s, layer_s(p, N, P["max_time"], static)), gate)
                 layers.append(j)
                 if static:
                     static_layers[(p, a)].append(j)
@@ -257,6 +276,7 @@ def main(argv=None):
     print(f"assumed: sharp transition at alpha_c {true_ac}; static layers settle after {settle} "
           f"time units; study layers at >= {args.flowing_from} alpha_c flowing; flowing layers at "
           f"{args.flowing_factor} x the run to max_time; "
+          + (f"AV flow stages shared per seed ({args.av_flow_s:g} s each); " if args.av_flow_s > 0 else "")
           + ("layer and respond costs calibrated to the measured jobs at N = 3600" if args.calibrate
              else "layer and respond costs from the model, uncalibrated"))
     print("\nthe model against measured static layers at N = 3600, alpha 0, one thread:")

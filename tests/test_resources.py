@@ -73,6 +73,18 @@ def synthetic(tmp_path_factory):
     return res / "benchmarks"
 
 
+def test_an_av_layer_that_read_its_flow_from_the_store_is_timed_without_it(tmp_path):
+    """The job simulated sim_time - flow_time (incline.prepare.flow_store): that is its T."""
+    common = {"n_grains": 900, "sim_time": 500.0, "outcome": "static", "prep_max_time": 1000.0,
+              "info_flow_time": 200.0}
+    for flag, T in ((1.0, 300.0), (0.0, 500.0), (None, 500.0)):
+        extra = {} if flag is None else {"info_flow_from_store": flag}
+        write_nc(tmp_path / "l.nc", **common, **extra)
+        job = {"prep": "AV"}
+        R._layer_job(job, tmp_path / "l.nc")
+        assert job["T"] == T and job["flow_time"] == 200.0
+
+
 def test_fit_recovers_known_coefficients(synthetic):
     jobs = R.read_benchmarks(synthetic)
     assert {j["rule"] for j in jobs} == {"prepare", "respond"}

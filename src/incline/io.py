@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import datetime as _dt
 import hashlib
+import importlib.util
 import json
 import os
 import subprocess
@@ -65,6 +66,19 @@ def config_sha256(config) -> str:
     """SHA-256 of a config mapping, serialised canonically (sorted keys)."""
     blob = json.dumps(config, sort_keys=True, default=_jsonable).encode()
     return hashlib.sha256(blob).hexdigest()
+
+
+def source_hash(*modules) -> str:
+    """SHA-256 (16 hex digits) of the source files of some modules (a package: every .py
+    file of its folder)."""
+    digest = hashlib.sha256()
+    for name in modules:
+        spec = importlib.util.find_spec(name)
+        origin = Path(spec.origin)
+        files = sorted(origin.parent.glob("*.py")) if origin.name == "__init__.py" else [origin]
+        for f in files:
+            digest.update(f.read_bytes())
+    return digest.hexdigest()[:16]
 
 
 def _jsonable(obj):

@@ -23,10 +23,11 @@ rule prepare_scan:
         runtime=resource("prepare_scan", "runtime"),
     params:
         options=prepare_options(SCAN["n_grains"], SCAN["aspect"], SCAN["max_time"]),
+        flow_store=av_flow_store,
     shell:
         "NUMBA_NUM_THREADS={threads} incline prepare --prep {wildcards.prep}"
         " --alpha {wildcards.alpha} --seed {wildcards.seed} {params.options}"
-        " --out {output.layer} > {log} 2>&1"
+        " {params.flow_store} --out {output.layer} > {log} 2>&1"
 
 
 checkpoint alpha_c_round:

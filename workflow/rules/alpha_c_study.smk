@@ -24,10 +24,11 @@ rule study_prepare:
         runtime=study_resource("runtime"),
     params:
         options=lambda wildcards: cli_options(STUDY_VARIANTS[wildcards.variant]["options"]),
+        flow_store=av_flow_store,
     shell:
         "NUMBA_NUM_THREADS={threads} incline prepare --prep {wildcards.prep}"
         " --alpha {wildcards.alpha} --seed {wildcards.seed} {params.options}"
-        " --out {output.layer} > {log} 2>&1"
+        " {params.flow_store} --out {output.layer} > {log} 2>&1"
 
 
 checkpoint study_round:

@@ -147,6 +147,16 @@ def prepare_options(n_grains, aspect, max_time):
     return settings.prepare_options(P, n_grains, aspect, max_time)
 
 
+# AV layers of one seed and settings share their flow stage (computed once, every layer the
+# same bit for bit as computed alone: incline.prepare.flow_store) through this directory.
+AV_FLOWS = f"{RES}/av_flows"
+
+
+def av_flow_store(wildcards):
+    """``--av-flow-store`` for an AV layer's command, nothing for GG and RL."""
+    return f"--av-flow-store {AV_FLOWS}" if wildcards.prep == "AV" else ""
+
+
 _OUTCOMES = {}
 
 

@@ -19,10 +19,11 @@ rule prepare:
         runtime=resource("prepare", "runtime"),
     params:
         options=prepare_options(P["n_grains"], P["aspect"], P["max_time"]),
+        flow_store=av_flow_store,
     shell:
         "NUMBA_NUM_THREADS={threads} incline prepare --prep {wildcards.prep}"
         " --alpha {wildcards.alpha} --seed {wildcards.seed} {params.options}"
-        " --out {output.layer} > {log} 2>&1"
+        " {params.flow_store} --out {output.layer} > {log} 2>&1"
 
 
 checkpoint outcomes:

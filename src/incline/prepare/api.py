@@ -10,6 +10,7 @@ from pathlib import Path
 import numpy as np
 
 from .checkpoint import Checkpoint
+from .flow_store import FlowStore
 from ..dem.state import layer_dataset
 from ..io import write_netcdf
 from .measure import layer_measures
@@ -54,12 +55,16 @@ def prepare_layer(cfg: PrepareConfig, checkpoint=None):
     return ds
 
 
-def prepare_to_file(cfg: PrepareConfig, out, config=None, stop_after=None):
+def prepare_to_file(cfg: PrepareConfig, out, config=None, stop_after=None, av_flow_store=None):
     """Prepare and write the layer; resumes from ``<out>.ckpt.nc`` if a killed run left one
-    (see :mod:`.checkpoint`). wall_time is an attribute, never a data variable."""
+    (see :mod:`.checkpoint`). wall_time is an attribute, never a data variable.
+    ``av_flow_store``: a directory where AV layers share their flow stage with the layers of
+    other angles (:mod:`.flow_store`; the same layer, computed once); ignored by GG and RL."""
     cfgd = config_dict(cfg)
     out = Path(out)
-    ckpt = Checkpoint(out.with_name(out.name + ".ckpt.nc"), cfgd, stop_after=stop_after)
+    store = FlowStore(av_flow_store, cfgd) if (av_flow_store and cfg.prep == "AV") else None
+    ckpt = Checkpoint(out.with_name(out.name + ".ckpt.nc"), cfgd, stop_after=stop_after,
+                      flow_store=store)
     ds = prepare_layer(cfg, checkpoint=ckpt)
     path = write_netcdf(ds, out, config=config or cfgd, prep=cfg.prep,
                         alpha=float(cfg.alpha), seed=int(cfg.seed))

@@ -42,12 +42,27 @@ log = logging.getLogger("incline.prepare")
 
 def prepare_av(cfg: PrepareConfig, rng, ckpt=None):
     """The AV layer: (Simulation, outcome, info, layer variables) (see :mod:`.protocols`).
-    Checkpoint stage ``av_flowed`` after the steady flow, before the tilt."""
+    Checkpoint stage ``av_flowed`` after the steady flow, before the tilt; the flow stage
+    is read from, or computed into, ``ckpt.flow_store`` where there is one."""
     got = ckpt.load_sim("av_flowed") if ckpt else None
     if got:
         sim, info, arr = got
         return tilt_and_settle(sim, cfg, info, arr["x0"])
-    sim, info, x0 = av_flow(cfg, rng)
+    store = ckpt.flow_store if ckpt else None
+    if store is None:
+        sim, info, x0 = av_flow(cfg, rng)
+    else:   # the flow stage shared with the layers of other angles (:mod:`.flow_store`)
+        with store.locked():
+            got = store.load()
+            if got:
+                sim, info, arr = got
+                x0 = arr["x0"]
+            else:
+                sim, info, x0 = av_flow(cfg, rng)
+                store.save(sim, info, {"x0": x0})
+        # provenance, not a result: this job did not simulate the flow (its cost, its
+        # wall_time, and what `incline resources` fits to them, leave the flow out)
+        info["flow_from_store"] = 1.0 if got else 0.0
     if ckpt:
         ckpt.save_sim("av_flowed", sim, info, {"x0": x0})
     return tilt_and_settle(sim, cfg, info, x0)

@@ -29,10 +29,12 @@ class StopAfterStage(RuntimeError):
 
 
 class Checkpoint:
-    def __init__(self, path, config: dict, stop_after: str | None = None):
+    def __init__(self, path, config: dict, stop_after: str | None = None, flow_store=None):
         self.path = Path(path)
         self.sha = config_sha256(config)
         self.stop_after = stop_after
+        #: a :class:`.flow_store.FlowStore` (AV: the flow stage shared across angles) or None
+        self.flow_store = flow_store
 
     def _read(self, stage):
         if not self.path.exists():

@@ -25,7 +25,7 @@ def _prepare(args):
     cfg = PrepareConfig(**kw)
     cfg.validate()
     check_output(args.out)
-    prepare_to_file(cfg, args.out)
+    prepare_to_file(cfg, args.out, av_flow_store=args.av_flow_store)
     return 0
 
 
@@ -86,6 +86,11 @@ def register(sub):
     for name in ("prep", "alpha", "n_grains", "seed"):
         add_option(p, name, required=True)
     p.add_argument("--out", required=True, help="Layer file to write (netCDF)")
+    p.add_argument("--av-flow-store", metavar="DIR", default=None,
+                   help="AV only: share the flow stage with the layers of the same seed and "
+                        "settings at other angles through this directory (computed once, "
+                        "the same layer bit for bit; incline.prepare.flow_store); GG and RL "
+                        "ignore it")
     _add_options(p)
     p.set_defaults(func=_prepare)
     q = sub.add_parser("alpha-c", help="static fraction vs alpha and alpha_c from layer files")

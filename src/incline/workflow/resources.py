@@ -147,6 +147,8 @@ def _layer_job(job, path):
     if "info_flow_time" in attrs:
         job["flow_time"] = float(attrs["info_flow_time"])
         job["max_time"] = float(attrs.get("prep_max_time", math.nan))
+        if float(attrs.get("info_flow_from_store", 0.0)) == 1.0:   # the flow was read, not run
+            job["T"] -= job["flow_time"]
     job["commit"] = str(attrs.get("git_commit", ""))[:7]
 
 

@@ -5,12 +5,12 @@ cheap rules (a param, so that editing that code reruns them)."""
 from __future__ import annotations
 
 import copy
-import hashlib
-import importlib.util
 import math
 import re
 import shlex
 from pathlib import Path
+
+from ..io import source_hash  # noqa: F401  (the workflow's code rerun triggers import it from here)
 
 # A scale's name becomes part of every path and of the jobs' command lines: letters,
 # digits, '_', '.', '-', starting with a letter or digit.
@@ -182,16 +182,3 @@ def _rolling(P) -> dict:
     the commands, and so the study's outputs, are those of the model without it)."""
     mu_r = float(P.get("rolling_friction", 0.0))
     return {"rolling_friction": mu_r} if mu_r > 0 else {}
-
-
-def source_hash(*modules) -> str:
-    """SHA-256 (16 hex digits) of the source files of some modules (a package: every .py
-    file of its folder)."""
-    digest = hashlib.sha256()
-    for name in modules:
-        spec = importlib.util.find_spec(name)
-        origin = Path(spec.origin)
-        files = sorted(origin.parent.glob("*.py")) if origin.name == "__init__.py" else [origin]
-        for f in files:
-            digest.update(f.read_bytes())
-    return digest.hexdigest()[:16]
