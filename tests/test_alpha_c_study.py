@@ -59,6 +59,8 @@ def test_resolve_merges_the_options_of_a_variant():
     ({"a": {"base_spacing": 3.0}}, {}, r"variants\.a \(RL\).*base_spacing"),
     ({"a": {}}, {"run": ["zz"]}, r"alpha_c_study\.run: unknown variant\(s\) \['zz'\]"),
     ({"a": {}}, {"reference": "zz"}, r"alpha_c_study\.reference: 'zz'"),
+    ({"a": {}, "b": {}}, {"reference": "a", "run": ["b"]},
+     r"alpha_c_study\.run: \['b'\] leaves out the reference variant 'a'"),
     ({"a/b": {}}, {}, r"a variant's name"),
     ({"a": {"resolution": -1}}, {}, r"variants\.a\.resolution = -1"),
 ])

@@ -49,6 +49,10 @@ def resolve(P: dict) -> dict:
     if ref is not None and ref not in variants:
         raise ValueError(f"alpha_c_study.reference: {ref!r} is not a variant; the study "
                          f"defines {sorted(variants)}")
+    if ref is not None and ref not in names:   # else the collect refuses it, after every scan
+        raise ValueError(f"alpha_c_study.run: {names} leaves out the reference variant "
+                         f"{ref!r}, which the study compares every variant with; add it to "
+                         f"run, or set alpha_c_study.reference to one of run")
     fields = set(PrepareConfig.__dataclass_fields__) - {"prep", "alpha", "seed"}
     out = {}
     for name in names:
