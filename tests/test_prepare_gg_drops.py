@@ -64,3 +64,43 @@ def test_region_chunk_in_pieces_takes_the_steps_of_one_chunk():
     assert parts.step == whole.step and whole.step % GG.CHUNK != 0
     for a in ("x", "y", "vx", "vy", "w"):
         np.testing.assert_array_equal(getattr(whole, a), getattr(parts, a))
+
+
+_REAL_REGION_CHUNK = GG._region_chunk
+
+
+def _failing_region_chunk(monkeypatch, calls_before, downhill_vx):
+    """GG._region_chunk that fails with an overlap at its call number ``calls_before`` + 1,
+    the region's mobile grains then moving downhill at ``downhill_vx``."""
+    from incline.dem.engine import ERR_OVERLAP, SimulationError
+    real, calls = _REAL_REGION_CHUNK, []
+
+    def chunk(sim, *args, **kw):
+        calls.append(1)
+        if len(calls) > calls_before:
+            sim.vx[sim.fixed == 0] = downhill_vx
+            raise SimulationError("overlap (test)", ERR_OVERLAP)
+        return real(sim, *args, **kw)
+    monkeypatch.setattr(GG, "_region_chunk", chunk)
+
+
+def test_a_drop_that_runs_away_ends_the_layer_flowing(monkeypatch):
+    """A drop region failing on an overlap while its grains slide downhill faster than
+    RUNAWAY_VX is a runaway flow (settle.runaway's rule): the layer is flowing, the deposit as
+    it stood; at rest, the same failure is raised."""
+    import pytest
+
+    from incline.dem.engine import SimulationError
+    from incline.prepare import prepare_layer
+    from incline.prepare.settle import RUNAWAY_VX
+    cfg = PrepareConfig(prep="GG", alpha=5.0, n_grains=40, aspect=0.5, seed=1)
+    _failing_region_chunk(monkeypatch, 300, 2.0 * RUNAWAY_VX)
+    ds = prepare_layer(cfg)
+    assert ds.attrs["outcome"] == "flowing"
+    k = int(ds.attrs["info_runaway_drop"])
+    assert 0 < k < cfg.n_grains - 1
+    assert int((ds.fixed.values == 0).sum()) == k + 1      # the drops made, the failed one included
+    assert ds.attrs["info_runaway_vx"] == pytest.approx(2.0 * RUNAWAY_VX)
+    _failing_region_chunk(monkeypatch, 300, 0.0)
+    with pytest.raises(SimulationError, match="overlap"):
+        prepare_layer(cfg)

@@ -21,6 +21,11 @@ while the kinetic energy per mobile grain of the simulated region is at least
 common settling end does. ``gg_scheme="full"`` relaxes the whole layer after
 every drop instead (the slow reference; ``benchmarks/gg_local_vs_full.py`` compares the
 two, docs/prepare.md gives the figures and why the parameters are what they are).
+A drop (or a whole-deposit relaxation) whose integration fails on an overlap or a grain out
+of the box while its mobile grains' mean downhill velocity exceeds RUNAWAY_VX is a runaway
+flow, as in the final settle (:func:`.settle.runaway`): the layer ends ``flowing`` with the
+deposit as it stood (``info_runaway_drop``, the drop's index; seen with ``gg_dynamics="own"``
+well above alpha_c, where undamped drops gather speed); any other failure is raised.
 Simulation frame and reduced units of docs/conventions.md.
 """
 from __future__ import annotations
@@ -78,8 +83,12 @@ def relax_whole(deposit: Deposit, cfg: PrepareConfig, crit: StaticCriterion):
     sim = deposit.simulation(cfg.model(), cfg.alpha)
     own = cfg.gg_dynamics == "own"
     while sim.time < cfg.gg_max_drop_time:
-        if sim.run(CHUNK, gamma=0.0 if own else cfg.gg_gamma, criterion=crit)[0] == "static":
-            break
+        try:
+            if sim.run(CHUNK, gamma=0.0 if own else cfg.gg_gamma, criterion=crit)[0] == "static":
+                break
+        except SimulationError as err:
+            err.sim = sim
+            raise
         own = _switched(sim, cfg, own)
     deposit.write_back(sim)
     return sim.time, sim.step, _time.perf_counter() - t0
@@ -156,8 +165,12 @@ def _relax_drop(deposit: Deposit, g: int, cfg: PrepareConfig, crit: StaticCriter
         replay = False
         own_start = own
         while True:
-            status = _region_chunk(sim, 0.0 if own else cfg.gg_gamma, crit, piece,
-                                   ended if local else lambda: False)
+            try:
+                status = _region_chunk(sim, 0.0 if own else cfg.gg_gamma, crit, piece,
+                                       ended if local else lambda: False)
+            except SimulationError as err:
+                err.sim = sim   # for prepare_gg's runaway test (the region's own state)
+                raise
             own = _switched(sim, cfg, own)
             tr = travel() if local else None   # one measure of the state for both tests
             if local and tr[1] >= reach:
@@ -208,20 +221,30 @@ def prepare_gg(cfg: PrepareConfig, rng, ckpt=None):
         drops = [tuple(p) for p in arr["drops"]]
         stats = {"drop_steps": list(arr["drop_steps"]), **{k: saved.get(k, 0) for k in COUNTERS}}
         t_sim, k_start = saved["t_sim"], saved["k"] + 1
+    runaway_info = {}
     for k in range(k_start, cfg.n_grains):
         rn = 0.5 * d[k]
         n = deposit.n
         yn = drop_height(xdrop[k], rn, deposit.x[:n], deposit.y[:n], deposit.radius[:n], L) + cfg.gg_gap
         g = deposit.add(xdrop[k], yn, rn, mass[k])
         drops.append((xdrop[k], yn))
-        settled, t_drop, steps = _relax_drop(deposit, g, cfg, crit, stats)
-        if (cfg.gg_scheme == "local" and global_every and (k + 1) % global_every == 0
-                and k + 1 < cfg.n_grains):
-            t_glob, st_glob, wall_glob = relax_whole(deposit, cfg, crit)
-            t_drop += t_glob
-            stats["global_relaxations"] += 1
-            stats["global_steps"] += st_glob
-            stats["global_wall"] += wall_glob
+        try:
+            settled, t_drop, steps = _relax_drop(deposit, g, cfg, crit, stats)
+            if (cfg.gg_scheme == "local" and global_every and (k + 1) % global_every == 0
+                    and k + 1 < cfg.n_grains):
+                t_glob, st_glob, wall_glob = relax_whole(deposit, cfg, crit)
+                t_drop += t_glob
+                stats["global_relaxations"] += 1
+                stats["global_steps"] += st_glob
+                stats["global_wall"] += wall_glob
+        except SimulationError as err:
+            # a drop's region (or the whole deposit) accelerated until the integration
+            # failed: the same rule as the final settle's (settle.runaway) decides whether
+            # the deposit flows; any other failure is raised
+            runaway(getattr(err, "sim", None) or deposit.simulation(cfg.model(), cfg.alpha),
+                    err, runaway_info)
+            runaway_info.update(runaway_drop=k, runaway_time=t_sim + runaway_info["runaway_time"])
+            break
         t_sim += t_drop
         if not settled:
             stats["drop_unsettled"] += 1
@@ -236,15 +259,20 @@ def prepare_gg(cfg: PrepareConfig, rng, ckpt=None):
             last = _time.monotonic()
     sim = deposit.simulation(cfg.model(), cfg.alpha)
     ds = np.asarray(stats["drop_steps"], float)
-    info = {"drop_sim_time": t_sim, "drop_steps_mean": float(ds.mean()), "drop_steps_max": float(ds.max()),
+    info = {"drop_sim_time": t_sim, "drop_steps_mean": float(ds.mean()) if ds.size else math.nan,
+            "drop_steps_max": float(ds.max()) if ds.size else math.nan,
             "drop_regions": stats["drop_regions"], "drops_unsettled": stats["drop_unsettled"],
             "drop_replays": stats["drop_replays"],
             "global_relaxations": stats["global_relaxations"], "global_steps": stats["global_steps"],
             "global_wall": stats["global_wall"]}
-    try:
-        outcome = settle(sim, cfg, cfg.max_time, "GG final", info, watch=watch)
-    except SimulationError as err:
-        outcome = runaway(sim, err, info)
+    if runaway_info:   # flowing during the drops: the deposit as it stood, no final settle
+        info.update(runaway_info)
+        outcome = "flowing"
+    else:
+        try:
+            outcome = settle(sim, cfg, cfg.max_time, "GG final", info, watch=watch)
+        except SimulationError as err:
+            outcome = runaway(sim, err, info)
     info["t_settle"] = sim.time
     drops = np.asarray(drops)
     layer_vars = {
