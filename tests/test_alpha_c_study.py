@@ -191,6 +191,24 @@ def test_thickness_variants_and_figure(tmp_path):
         assert p.stat().st_size > 1000
 
 
+def test_a_choice_varied_by_a_variant_gets_a_categorical_column():
+    """An option whose values are words (the AV arrest mode) is drawn on one tick per value,
+    the reference's first, each scan at its own tick."""
+    scans = [synthetic_scan({16: 1.0, 17: 0.0}, variant="h12", prep="AV", av_arrest="damp_release"),
+             synthetic_scan({20: 1.0, 22: 0.0}, variant="until", prep="AV", av_arrest="until_static"),
+             synthetic_scan({16: 1.0, 17.5: 0.0}, variant="zero", prep="AV",
+                            av_arrest="zero_velocities")]
+    ds = study_dataset(scans, reference="h12")
+    assert groups(ds)[2] == {"av_arrest": ["h12", "until", "zero"]}
+    fig = figure(ds)
+    ax = fig.axes[1]
+    assert [t.get_text() for t in ax.get_xticklabels()] == ["damp_release", "until_static",
+                                                            "zero_velocities"]
+    x, y = ax.lines[0].get_data()
+    np.testing.assert_array_equal(x, [0.0, 1.0, 2.0])
+    assert list(y) == [float(ds.alpha_c.sel(variant=v, prep="AV")) for v in ("h12", "until", "zero")]
+
+
 def test_refusals():
     with pytest.raises(ValueError, match="given twice"):
         study_dataset([synthetic_scan({15: 1.0}), synthetic_scan({15: 1.0})])

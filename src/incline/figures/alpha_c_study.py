@@ -6,8 +6,8 @@ angle where every seed was static to the first where none was); bottom row: phi_
 static layers at the scans' lowest angles, bars one standard error. First column: against the
 measured thickness h (<d>) for the *thickness* variants, those with the reference's options
 (only N and aspect differ); one further column per option that a variant alone changes from
-the reference (kn, restitution, kt/kn, base spacing, ...), the reference drawn at its own
-value. Variants that change several options at once are in the dataset, not in the figure.
+the reference (kn, restitution, kt/kn, base spacing, ...; a choice such as the AV arrest
+mode on a categorical axis), the reference drawn at its own value. Variants that change several options at once are in the dataset, not in the figure.
 """
 from __future__ import annotations
 
@@ -39,6 +39,15 @@ def groups(ds):
         elif len(diff) == 1 and same_size:
             sens.setdefault(diff[0], [ref]).append(v)
     return ref, thick, sens
+
+
+def _categories(values):
+    """The distinct values in order if any is not a number (a categorical option), else None."""
+    try:
+        [float(v) for v in values]
+        return None
+    except (TypeError, ValueError):
+        return list(dict.fromkeys(str(v) for v in values))
 
 
 def _points(ax, ds, variants, x_of, y, err, prep, label):
@@ -79,7 +88,16 @@ def figure(ds):
             xlabel = "h (<d>)"
         else:
             variants = sens[key]
-            x_of = {p: (lambda v, k=key: float(ds[f"option_{k}"].sel(variant=v))) for p in preps}
+            values = [ds[f"option_{key}"].sel(variant=v).values.item() for v in variants]
+            cats = _categories(values)
+            if cats is None:
+                x_of = {p: (lambda v, k=key: float(ds[f"option_{k}"].sel(variant=v))) for p in preps}
+            else:   # a choice (an arrest mode, a dynamics): one tick per value, the reference's first
+                x_of = {p: (lambda v, k=key: float(cats.index(
+                    str(ds[f"option_{k}"].sel(variant=v).values.item())))) for p in preps}
+                for r in (0, 1):
+                    axes[r, c].set_xticks(range(len(cats)), cats, rotation=20, fontsize=7)
+                    axes[r, c].set_xlim(-0.5, len(cats) - 0.5)
             xlabel = LABELS.get(key, key)
         for p in preps:
             _points(axes[0, c], ds, variants, x_of[p], "alpha_c", "transition", p, p)
