@@ -111,7 +111,10 @@ EXEMPT = {"fit": {"boot_levels"},   # tests/test_elastic_bootstrap.py: resamplin
           # option against the base run (test_collect_command_options_change_the_output,
           # test_collect_command_refuses_on_one_line, test_figure_command)
           "alpha-c-study": {"scan", "scans", "reference", "phi_angles", "resolution"},
-          "alpha-c-study-figure": {"name", "dpi"}}
+          "alpha-c-study-figure": {"name", "dpi"},
+          # the AV flow store changes no result by design (the same layer, cheaper):
+          # tests/test_prepare_flow_store.py runs layers with and without it
+          "prepare": {"av_flow_store"}}
 
 
 

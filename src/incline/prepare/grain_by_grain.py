@@ -64,6 +64,23 @@ def drop_height(xn, rn, x, y, r, L):
     return float(np.max(y[close] + np.sqrt((r[close] + rn) ** 2 - dx[close] ** 2)))
 
 
+class RunawayDrop(Exception):
+    """A drop (or whole-deposit relaxation) that ran away: ``info`` holds runaway_time (in
+    the relaxation's own clock) and runaway_vx, as :func:`.settle.runaway` records them."""
+
+    def __init__(self, info):
+        super().__init__(f"GG drop ran away: {info}")
+        self.info = info
+
+    @classmethod
+    def test(cls, sim, err):
+        """The exception to raise for the failure ``err`` of ``sim``: a RunawayDrop where
+        settle.runaway calls it a runaway flow; else settle.runaway re-raises ``err``."""
+        info = {}
+        runaway(sim, err, info)
+        return cls(info)
+
+
 def drop_criterion(cfg: PrepareConfig) -> StaticCriterion:
     """The relaxation criterion between drops (gg_force_tol held gg_hold_time)."""
     return StaticCriterion(cfg.gg_force_tol, 1e-6, cfg.gg_hold_time, check_every=10)
@@ -87,8 +104,7 @@ def relax_whole(deposit: Deposit, cfg: PrepareConfig, crit: StaticCriterion):
             if sim.run(CHUNK, gamma=0.0 if own else cfg.gg_gamma, criterion=crit)[0] == "static":
                 break
         except SimulationError as err:
-            err.sim = sim
-            raise
+            raise RunawayDrop.test(sim, err) from err
         own = _switched(sim, cfg, own)
     deposit.write_back(sim)
     return sim.time, sim.step, _time.perf_counter() - t0
@@ -169,8 +185,7 @@ def _relax_drop(deposit: Deposit, g: int, cfg: PrepareConfig, crit: StaticCriter
                 status = _region_chunk(sim, 0.0 if own else cfg.gg_gamma, crit, piece,
                                        ended if local else lambda: False)
             except SimulationError as err:
-                err.sim = sim   # for prepare_gg's runaway test (the region's own state)
-                raise
+                raise RunawayDrop.test(sim, err) from err
             own = _switched(sim, cfg, own)
             tr = travel() if local else None   # one measure of the state for both tests
             if local and tr[1] >= reach:
@@ -237,13 +252,9 @@ def prepare_gg(cfg: PrepareConfig, rng, ckpt=None):
                 stats["global_relaxations"] += 1
                 stats["global_steps"] += st_glob
                 stats["global_wall"] += wall_glob
-        except SimulationError as err:
-            # a drop's region (or the whole deposit) accelerated until the integration
-            # failed: the same rule as the final settle's (settle.runaway) decides whether
-            # the deposit flows; any other failure is raised
-            runaway(getattr(err, "sim", None) or deposit.simulation(cfg.model(), cfg.alpha),
-                    err, runaway_info)
-            runaway_info.update(runaway_drop=k, runaway_time=t_sim + runaway_info["runaway_time"])
+        except RunawayDrop as run:   # the deposit flows (module docstring)
+            runaway_info = dict(run.info, runaway_drop=k,
+                                runaway_time=t_sim + run.info["runaway_time"])
             break
         t_sim += t_drop
         if not settled:
