@@ -7,7 +7,8 @@ static layers at the scans' lowest angles, bars one standard error. First column
 measured thickness h (<d>) for the *thickness* variants, those with the reference's options
 (only N and aspect differ); one further column per option that a variant alone changes from
 the reference (kn, restitution, kt/kn, base spacing, ...; a choice such as the AV arrest
-mode on a categorical axis), the reference drawn at its own value. Variants that change several options at once are in the dataset, not in the figure.
+mode on a categorical axis), the reference drawn at its own value. Variants that change
+several options at once are in the dataset, not in the figure.
 """
 from __future__ import annotations
 
@@ -93,8 +94,8 @@ def figure(ds):
             if cats is None:
                 x_of = {p: (lambda v, k=key: float(ds[f"option_{k}"].sel(variant=v))) for p in preps}
             else:   # a choice (an arrest mode, a dynamics): one tick per value, the reference's first
-                x_of = {p: (lambda v, k=key: float(cats.index(
-                    str(ds[f"option_{k}"].sel(variant=v).values.item())))) for p in preps}
+                tick = {v: float(cats.index(str(val))) for v, val in zip(variants, values)}
+                x_of = {p: tick.__getitem__ for p in preps}
                 for r in (0, 1):
                     axes[r, c].set_xticks(range(len(cats)), cats, rotation=20, fontsize=7)
                     axes[r, c].set_xlim(-0.5, len(cats) - 0.5)
