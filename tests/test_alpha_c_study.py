@@ -350,6 +350,15 @@ def test_tiny_study_runs_end_to_end(tmp_path):
         assert lay.attrs["prep_restitution"] == e and lay.attrs["n_grains"] == 60
         assert lay.attrs["prep_max_time"] == 60
     assert (acs / "figures/alpha_c_study.png").exists()
+    # every job's CPU is in the run's benchmark files (results/<scale>/run.json sums them)
+    bench = wf / "results/alpha_c/benchmarks/alpha_c_study"
+    for v in ("a", "b"):
+        n_rounds = len(list(acs.glob(f"rounds/{v}/RL/round*.json")))
+        assert len(list(bench.glob(f"round/{v}/RL/round*.tsv"))) == n_rounds
+        assert (bench / f"scan/{v}/RL.tsv").exists()
+        assert len(list(bench.glob(f"prepare/{v}/RL/alpha*/seed0.tsv"))) == len(
+            list(acs.glob(f"layers/{v}/RL/alpha*/seed0.nc")))
+    assert (bench / "collect.tsv").exists() and (bench / "figure.tsv").exists()
     again = snakemake(wf, "-n", "--cores", "2", "--config", "scale=alpha_c", TINY, "--",
                       "alpha_c_study")
     assert "Nothing to be done" in again.stdout + again.stderr

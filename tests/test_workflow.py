@@ -189,3 +189,28 @@ def test_every_command_of_the_dry_run_parses(wf):
     parser = build_parser()
     for c in commands:
         parser.parse_args(shlex.split(c.replace("{", "").replace("}", "")))
+
+
+def _rule_blocks():
+    """(file, rule name, text of its block) for every rule and checkpoint of the workflow."""
+    for path in [ROOT / "Snakefile", *sorted((ROOT / "workflow" / "rules").glob("*.smk"))]:
+        for block in re.split(r"\n(?=(?:rule|checkpoint) )", path.read_text()):
+            m = re.match(r"(?:rule|checkpoint) (\w+):", block)
+            if m:
+                yield path.name, m.group(1), block
+
+
+def test_every_job_rule_declares_log_benchmark_threads_resources():
+    """The workflow's convention: a rule that runs a command declares where its log and its
+    benchmark go (so a run's CPU per rule, results/<scale>/run.json, counts every job), its
+    threads and its resources; only target rules (no shell, script or run) are exempt."""
+    job_rules, missing_keys = 0, []
+    for fname, name, block in _rule_blocks():
+        if not re.search(r"^\s+(shell|script|run):", block, re.M):
+            continue
+        job_rules += 1
+        for key in ("log", "benchmark", "threads", "resources"):
+            if not re.search(rf"^\s+{key}:", block, re.M):
+                missing_keys.append(f"{fname}: rule {name} has no {key}:")
+    assert job_rules >= 20
+    assert not missing_keys, "\n".join(missing_keys)

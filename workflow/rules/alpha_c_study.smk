@@ -38,6 +38,8 @@ checkpoint study_round:
         state=f"{ACS}/rounds/{{variant}}/{{prep}}/round{{round}}.json",
     log:
         f"{LOGS}/alpha_c_study/round/{{variant}}/{{prep}}/round{{round}}.log",
+    benchmark:
+        f"{BENCH}/alpha_c_study/round/{{variant}}/{{prep}}/round{{round}}.tsv"
     conda:
         "../envs/incline.yaml"
     threads: 1
@@ -63,6 +65,8 @@ rule study_scan:
         scan=f"{ACS}/scans/{{variant}}/{{prep}}.nc",
     log:
         f"{LOGS}/alpha_c_study/scan/{{variant}}/{{prep}}.log",
+    benchmark:
+        f"{BENCH}/alpha_c_study/scan/{{variant}}/{{prep}}.tsv"
     conda:
         "../envs/incline.yaml"
     threads: 1
@@ -88,6 +92,8 @@ rule alpha_c_study_collect:
         study=f"{ACS}/study.nc",
     log:
         f"{LOGS}/alpha_c_study/collect.log",
+    benchmark:
+        f"{BENCH}/alpha_c_study/collect.tsv"
     conda:
         "../envs/incline.yaml"
     threads: 1
@@ -109,9 +115,14 @@ rule alpha_c_study_figure:
         pdf=f"{ACS}/figures/alpha_c_study.pdf",
     log:
         f"{LOGS}/alpha_c_study/figure.log",
+    benchmark:
+        f"{BENCH}/alpha_c_study/figure.tsv"
     conda:
         "../envs/incline.yaml"
     threads: 1
+    resources:
+        mem_mb=resource("figures", "mem_mb"),
+        runtime=resource("figures", "runtime"),
     params:
         outdir=lambda wildcards, output: os.path.dirname(output.png),
         dpi=P["figures"]["dpi"],
