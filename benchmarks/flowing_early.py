@@ -7,7 +7,10 @@
 
 ``from-layers`` appends the records of Layer files prepared in shadow mode (the default),
 e.g. those of a study run, so that ``table`` validates the criterion on them (AV: the flow
-stage's wall time is not in the file; its simulated time is).
+stage's wall time is not in the file; its simulated time is). GG layers of a later commit also carry
+what each whole-deposit relaxation between the drops did (``gg_relax``: per relaxation the
+drop after which it ran, its time, whether it settled; its samples every 500 steps, kinetic
+energy per grain and mean downhill velocity): the data for a call during the drops.
 
 ``run`` prepares each layer (PREP one of RL, AV, GG; ALPHAS and SEEDS comma-separated; one
 thread, one layer at a time) with ``flow_detect="shadow"``: the criterion records when it
@@ -238,6 +241,9 @@ def from_layers(out: Path, paths):
                        ke_switch=float(a["prep_ke_switch"]),
                        par=[float(a[f"prep_flow_{k}"]) for k in ("window", "ke_min", "vx_min", "trend_tol")],
                        **{k: [float(v) for v in ds[k].values] for k in ("flow_t", "flow_ke", "flow_vx", "flow_t0")})
+            if "gg_relax_drop" in ds:   # GG: what each whole-deposit relaxation did (grain_by_grain.RELAX_RECORDS)
+                rec["gg_relax"] = {k: [float(v) for v in ds[f"gg_relax_{k}"].values]
+                                   for k in ("drop", "time", "settled", "i", "t", "ke", "vx")}
             f.write(json.dumps(rec) + "\n")
 
 

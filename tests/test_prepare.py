@@ -212,6 +212,9 @@ def test_killed_preparation_resumes_from_checkpoint_bit_for_bit(tmp_path, prep, 
     for v in ("x", "y", "vx", "vy", "w", "fn", "ft", "contact_i", "contact_j",
               "flow_t", "flow_ke", "flow_vx", "flow_t0"):   # the flowing watch resumes too
         np.testing.assert_array_equal(a[v].values, b[v].values)
+    for v in [v for v in a.data_vars if v.startswith("gg_relax_")]:   # and GG's relaxation records
+        np.testing.assert_array_equal(a[v].values, b[v].values)
+    assert (prep == "GG") == ("gg_relax_ke" in a)
     assert a.attrs["sim_time"] == b.attrs["sim_time"]
 
 
@@ -263,16 +266,33 @@ def test_gg_whole_deposit_relaxation_balances_every_grain():
         return float(np.max(np.hypot(fx[mob] + w * gx, fy[mob] + w * gy) / w))
 
     assert worst_imbalance() > 0.5            # grains placed at rest, not yet in contact
-    t, steps, wall = GG.relax_whole(store, cfg, crit)
-    assert steps > 0 and t < cfg.gg_max_drop_time
+    t, steps, wall, settled = GG.relax_whole(store, cfg, crit)
+    assert settled and steps > 0 and t < cfg.gg_max_drop_time
     assert worst_imbalance() < cfg.gg_force_tol
 
 
 def test_gg_whole_deposit_relaxations_are_counted():
+    from incline.prepare.grain_by_grain import CHUNK
     ds = prepare_layer(PrepareConfig(prep="GG", alpha=0.0, n_grains=N, seed=5))
     L = ds.attrs["L"]
     every = max(1, round(0.25 * L / float(np.mean(2 * ds.radius.values[ds.fixed.values == 0]))))
     assert ds.attrs["info_global_relaxations"] == (N - 1) // every
+    # the records of each relaxation (read only: the layer is the same without them)
+    drop, settled = ds.gg_relax_drop.values, ds.gg_relax_settled.values
+    assert len(drop) == ds.attrs["info_global_relaxations"]
+    np.testing.assert_array_equal(drop, every * np.arange(1, len(drop) + 1) - 1)
+    assert settled.all()                   # at alpha 0 every relaxation meets the criterion
+    i, t = ds.gg_relax_i.values, ds.gg_relax_t.values
+    for r in range(len(drop)):             # CHUNK-step samples, the last at the relaxation's end
+        tr = t[i == r]
+        assert tr.size >= 1 and tr[-1] == pytest.approx(float(ds.gg_relax_time.values[r]), rel=1e-12)
+        gaps = np.diff(np.r_[0.0, tr])     # CHUNK steps each, the last cut where it settled
+        np.testing.assert_allclose(gaps[:-1], CHUNK * ds.attrs["dt"], rtol=1e-9)
+        assert 0 < gaps[-1] <= CHUNK * ds.attrs["dt"] * (1 + 1e-9)
+    assert np.all(ds.gg_relax_ke.values >= 0)
+    off = prepare_layer(PrepareConfig(prep="GG", alpha=0.0, n_grains=N, seed=5, flow_detect="off"))
+    assert not [v for v in off.data_vars if v.startswith("gg_relax")]
+    np.testing.assert_array_equal(off.x.values, ds.x.values)
 
 
 def test_prepare_uses_only_the_engine_public_api():

@@ -52,6 +52,22 @@ COUNTERS = ("drop_regions", "drop_unsettled", "drop_replays", "global_relaxation
             "global_steps", "global_wall")
 
 
+# What each whole-deposit relaxation did, kept as Layer variables ``gg_relax_<name>`` when
+# ``flow_detect`` is not "off" (read only: the layer is the same bit for bit): per
+# relaxation (dimension ``gg_relaxation``) and per sample, every CHUNK steps of it
+# (``gg_relax_sample``). The data to tell a deposit that creeps under the drops' damping (it
+# will flow) from one that settles, before the final settle. name: (dtype, dim, unit, what)
+RELAX_RECORDS = {
+    "drop": (np.int64, "gg_relaxation", "1", "index of the drop after which the whole deposit relaxed"),
+    "time": (float, "gg_relaxation", "time", "simulated time of the relaxation"),
+    "settled": (np.int64, "gg_relaxation", "1", "1 if it met the drop criterion, 0 if it ran to gg_max_drop_time"),
+    "i": (np.int64, "gg_relax_sample", "1", "the sample's relaxation (index into gg_relaxation)"),
+    "t": (float, "gg_relax_sample", "time", "time since the relaxation's start"),
+    "ke": (float, "gg_relax_sample", "energy", "kinetic energy per mobile grain"),
+    "vx": (float, "gg_relax_sample", "velocity", "mean downhill velocity of the mobile grains"),
+}
+
+
 def drop_height(xn, rn, x, y, r, L):
     """Height of the centre of a disc of radius rn lowered vertically at x = xn until it
     touches one of the discs (x, y, r) (period L along x); rn (resting on y = 0) if none is
@@ -93,21 +109,31 @@ def _switched(sim, cfg: PrepareConfig, own: bool) -> bool:
     return own and sim.kinetic_energy() / max(1, int(np.sum(sim.fixed == 0))) >= cfg.ke_switch
 
 
-def relax_whole(deposit: Deposit, cfg: PrepareConfig, crit: StaticCriterion):
+def relax_whole(deposit: Deposit, cfg: PrepareConfig, crit: StaticCriterion, samples=None):
     """The whole deposit relaxed under the drops' dynamics and criterion, for at most
-    gg_max_drop_time (``gg_global_rows``): returns (simulated time, steps, wall seconds)."""
+    gg_max_drop_time (``gg_global_rows``): returns (simulated time, steps, wall seconds,
+    settled). With ``samples`` (a list), every CHUNK steps one (simulated time since the
+    relaxation's start, kinetic energy per mobile grain in <m> g <d>, mean downhill velocity
+    of the mobile grains in sqrt(g <d>)) is appended to it: what the deposit does while it
+    relaxes, read only (the trajectory is the same with or without)."""
     t0 = _time.perf_counter()
     sim = deposit.simulation(cfg.model(), cfg.alpha)
     own = cfg.gg_dynamics == "own"
+    mob = sim.fixed == 0
+    settled = False
     while sim.time < cfg.gg_max_drop_time:
         try:
-            if sim.run(CHUNK, gamma=0.0 if own else cfg.gg_gamma, criterion=crit)[0] == "static":
-                break
+            settled = sim.run(CHUNK, gamma=0.0 if own else cfg.gg_gamma, criterion=crit)[0] == "static"
         except SimulationError as err:
             raise RunawayDrop.test(sim, err) from err
+        if samples is not None:
+            samples.append((sim.time, sim.kinetic_energy() / max(1, int(mob.sum())),
+                            float(np.mean(sim.vx[mob])) if mob.any() else 0.0))
+        if settled:
+            break
         own = _switched(sim, cfg, own)
     deposit.write_back(sim)
-    return sim.time, sim.step, _time.perf_counter() - t0
+    return sim.time, sim.step, _time.perf_counter() - t0, settled
 
 
 def _region_chunk(sim, gamma: float, crit: StaticCriterion, piece: int, ended):
@@ -224,6 +250,8 @@ def prepare_gg(cfg: PrepareConfig, rng, ckpt=None):
     crit = drop_criterion(cfg)
     watch = FlowWatch(cfg)   # watches the final settle; its wall clock starts with the drops
     stats = {"drop_steps": [], **{k: 0 for k in COUNTERS}}
+    relax = {k: [] for k in RELAX_RECORDS}   # the whole-deposit relaxations (RELAX_RECORDS)
+    recording = cfg.flow_detect != "off"
     drops = []
     last = _time.monotonic()
     t_sim = 0.0
@@ -235,6 +263,8 @@ def prepare_gg(cfg: PrepareConfig, rng, ckpt=None):
         deposit.restore(arr)
         drops = [tuple(p) for p in arr["drops"]]
         stats = {"drop_steps": list(arr["drop_steps"]), **{k: saved.get(k, 0) for k in COUNTERS}}
+        relax = {k: list(np.atleast_1d(arr[f"relax_{k}"])) if f"relax_{k}" in arr else []
+                 for k in RELAX_RECORDS}
         t_sim, k_start = saved["t_sim"], saved["k"] + 1
     runaway_info = {}
     for k in range(k_start, cfg.n_grains):
@@ -247,7 +277,18 @@ def prepare_gg(cfg: PrepareConfig, rng, ckpt=None):
             settled, t_drop, steps = _relax_drop(deposit, g, cfg, crit, stats)
             if (cfg.gg_scheme == "local" and global_every and (k + 1) % global_every == 0
                     and k + 1 < cfg.n_grains):
-                t_glob, st_glob, wall_glob = relax_whole(deposit, cfg, crit)
+                samples = [] if recording else None
+                t_glob, st_glob, wall_glob, settled_glob = relax_whole(deposit, cfg, crit, samples)
+                if recording:
+                    i = len(relax["drop"])
+                    relax["drop"].append(k)
+                    relax["time"].append(t_glob)
+                    relax["settled"].append(int(settled_glob))
+                    for t_s, ke_s, vx_s in samples:
+                        relax["i"].append(i)
+                        relax["t"].append(t_s)
+                        relax["ke"].append(ke_s)
+                        relax["vx"].append(vx_s)
                 t_drop += t_glob
                 stats["global_relaxations"] += 1
                 stats["global_steps"] += st_glob
@@ -263,6 +304,7 @@ def prepare_gg(cfg: PrepareConfig, rng, ckpt=None):
         if ckpt and (k + 1) % cfg.gg_checkpoint_every == 0 and k + 1 < cfg.n_grains:
             arr = deposit.arrays()
             arr.update(drops=np.asarray(drops), drop_steps=np.asarray(stats["drop_steps"], np.int64))
+            arr.update({f"relax_{q}": np.asarray(v, RELAX_RECORDS[q][0]) for q, v in relax.items()})
             ckpt.save_arrays("gg_drops", arr, {"k": k, "t_sim": t_sim,
                                                **{q: stats[q] for q in COUNTERS}})
         if _time.monotonic() - last > 5.0:
@@ -290,5 +332,8 @@ def prepare_gg(cfg: PrepareConfig, rng, ckpt=None):
         "gg_drop_x": ("drop", drops[:, 0], attrs("length", "x of each GG drop, in order")),
         "gg_drop_y": ("drop", drops[:, 1], attrs("length", "y of each GG drop, in order")),
     }
+    if recording:
+        for q, (dtype, dim, unit, what) in RELAX_RECORDS.items():
+            layer_vars[f"gg_relax_{q}"] = (dim, np.asarray(relax[q], dtype), attrs(unit, what))
     watch.record(info, layer_vars)
     return sim, outcome, info, layer_vars
