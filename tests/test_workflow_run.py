@@ -242,3 +242,49 @@ def test_sigkill_then_make_run_resumes(run):
             continue
         assert np.array_equal(before[name].values, after[name].values,
                               equal_nan=before[name].dtype.kind == "f"), name
+
+
+def _run_costs():
+    """benchmarks/run_costs.py as a module (benchmarks/ is not a package)."""
+    import importlib.util
+    spec = importlib.util.spec_from_file_location(
+        "run_costs", Path(__file__).resolve().parents[1] / "benchmarks" / "run_costs.py")
+    rc = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(rc)
+    return rc
+
+
+def test_run_costs_add_up_to_the_benchmark_files(run):
+    """benchmarks/run_costs.py on the run: its CPU per rule is what runinfo sums from the same
+    benchmark files, every preparation job is matched to its layer, and no job is made more
+    expensive by the flow_detect-on estimate; a called flowing layer is cut at its call."""
+    from incline.workflow import runinfo
+    wf, _ = run
+    rc = _run_costs()
+    rules, layers = rc.costs(wf / RES)
+    ref = runinfo.rule_cpu_times(wf / RES / "benchmarks")
+    assert set(rules) == set(ref)
+    for name, r in rules.items():
+        assert r["jobs"] == ref[name]["jobs"]
+        assert r["cpu"] == pytest.approx(ref[name]["cpu_time_s"], abs=0.1)
+    n_layers = len(list((wf / RES / "layers").rglob("seed*.nc"))) + len(
+        list((wf / RES / "alpha_c/layers").rglob("seed*.nc")))
+    assert len(layers) == n_layers > 0
+    assert {x["outcome"] for x in layers} == {"static", "flowing"}   # 30 deg flows
+    for x in layers:
+        assert 0.0 <= x["cpu_on"] <= x["cpu"]
+        if x["outcome"] == "static" or not math.isfinite(x["called_wall"]):
+            assert x["cpu_on"] == x["cpu"]
+
+
+def test_after_call_of_each_protocol():
+    rc = _run_costs()
+    base = dict(outcome="flowing", wall=100.0, called_wall=20.0, called_time=50.0, t_end=1000.0,
+                t_flow=250.0, from_store=False)
+    assert rc.after_call(dict(base, prep="RL")) == 80.0          # one clock from the start
+    assert rc.after_call(dict(base, prep="GG")) == 80.0
+    # AV: in proportion to simulated time, the flow stage counted unless it came from the store
+    assert rc.after_call(dict(base, prep="AV")) == pytest.approx(100.0 * 950.0 / 1250.0)
+    assert rc.after_call(dict(base, prep="AV", from_store=True)) == pytest.approx(95.0)
+    assert rc.after_call(dict(base, prep="RL", called_wall=math.nan)) == 0.0   # never called
+    assert rc.after_call(dict(base, prep="RL", outcome="static")) == 0.0
