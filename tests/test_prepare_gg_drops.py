@@ -1,5 +1,6 @@
 """GG drops: the local region's validity (issue 19, the crash of a weakly damped GG run)."""
 import numpy as np
+import pytest
 
 from incline.dem.deposit import Deposit
 from incline.prepare import grain_by_grain as GG
@@ -104,3 +105,57 @@ def test_a_drop_that_runs_away_ends_the_layer_flowing(monkeypatch):
     _failing_region_chunk(monkeypatch, 300, 0.0)
     with pytest.raises(SimulationError, match="overlap"):
         prepare_layer(cfg)
+
+
+def _pocket_drop(cfg):
+    """One grain dropped at rest 0.01 <d> above a row of fixed unit discs, 0.2 <d> off the
+    top of one: it rolls off and comes to rest in the pocket between two discs. Returns
+    (settled, simulated time, steps, final x, final y)."""
+    L = 12.0
+    xs = np.arange(0.5, L, 1.0)
+    n0 = len(xs)
+    dep = Deposit(xs, np.zeros(n0), np.full(n0, 0.5), np.ones(n0), np.ones(n0), L, capacity=1)
+    x0 = 5.7
+    y0 = GG.drop_height(x0, 0.5, xs, np.zeros(n0), np.full(n0, 0.5), L) + cfg.gg_gap
+    g = dep.add(x0, y0, 0.5, 1.0)
+    stats = {k: 0 for k in GG.COUNTERS}
+    settled, t, steps = GG._relax_drop(dep, g, cfg, GG.drop_criterion(cfg), stats)
+    return settled, t, steps, float(dep.x[g]), float(dep.y[g])
+
+
+def test_gg_drop_time_step_changes_the_steps_not_the_rest_position():
+    """gg_dt_over_tc gives the drops their own time step: a grain rolling into its pocket
+    at twice the default step takes about half the steps, about the same simulated time,
+    and rests where it rests at the default step (centred between the two discs it lies on,
+    at the height the overlaps under its weight give); gg_dt_over_tc = dt_over_tc is the
+    default, bit for bit; the final settle keeps dt_over_tc."""
+    base = PrepareConfig(prep="GG", alpha=0.0, n_grains=100)
+    fine = _pocket_drop(base)
+    coarse = _pocket_drop(PrepareConfig(prep="GG", alpha=0.0, n_grains=100,
+                                        gg_dt_over_tc=2 * base.dt_over_tc))
+    same = _pocket_drop(PrepareConfig(prep="GG", alpha=0.0, n_grains=100,
+                                      gg_dt_over_tc=base.dt_over_tc))
+    assert same == fine
+    assert fine[0] and coarse[0]
+    assert coarse[2] == pytest.approx(fine[2] / 2, rel=0.15)
+    assert coarse[1] == pytest.approx(fine[1], rel=0.15)
+    # the pocket: between the discs at x = 5.5 and 6.5, resting on both
+    assert fine[3] == pytest.approx(6.0, abs=1e-3) and coarse[3] == pytest.approx(6.0, abs=1e-3)
+    assert coarse[4] == pytest.approx(fine[4], abs=1e-4)
+    assert 0.85 < fine[4] < np.sqrt(0.75)       # sqrt(0.75): touching both, no overlap
+    cfg = PrepareConfig(prep="GG", alpha=0.0, n_grains=100, gg_dt_over_tc=0.04)
+    assert cfg.drop_model().dt == pytest.approx(2 * cfg.model().dt)
+    assert PrepareConfig(prep="GG").drop_model() == PrepareConfig(prep="GG").model()
+
+
+def test_gg_layer_with_a_longer_drop_step_is_a_static_balanced_layer():
+    """A GG layer whose drops run at tc/12.5 (gg_dt_over_tc 0.08, four times today's step)
+    still ends in a layer that passes the release check at the default step: static, the
+    layer's recorded dt that of dt_over_tc, no grain moving once released."""
+    from incline.prepare import prepare_layer
+    cfg = PrepareConfig(prep="GG", alpha=10.0, n_grains=200, aspect=0.5, seed=1, gg_dt_over_tc=0.08)
+    ds = prepare_layer(cfg)
+    assert ds.attrs["outcome"] == "static"
+    assert ds.attrs["dt"] == pytest.approx(cfg.model().dt)
+    assert ds.attrs["info_release_ke_max"] < 1e-6
+    assert ds.attrs["info_release_disp"] < 1e-3

@@ -178,6 +178,9 @@ _TABLE = [
     _p("gg_global_rows", float, 0.25, "GG: whole-layer relaxation every this many rows (0: none)",
        **_NONNEG),
     _p("gg_checkpoint_every", int, 200, "GG: drops between checkpoints", lo=1),
+    _p("gg_dt_over_tc", float, 0.0, "GG: time step of the drops and whole-deposit relaxations "
+       "over the binary contact duration (0: dt_over_tc; the final settle always runs at "
+       "dt_over_tc)", lo=0.0, hi=0.2),
     # --- how a layer is arrested: GG between drops, AV after the tilt (issue 19, docs/prepare.md)
     _p("gg_dynamics", str, "damped", "GG: between drops, damped (gg_gamma from the start) or own "
        "(contact damping only until KE/grain < ke_switch, then gg_gamma)", choices=("damped", "own")),

@@ -21,6 +21,8 @@ while the kinetic energy per mobile grain of the simulated region is at least
 common settling end does. ``gg_scheme="full"`` relaxes the whole layer after
 every drop instead (the slow reference; ``benchmarks/gg_local_vs_full.py`` compares the
 two, docs/prepare.md gives the figures and why the parameters are what they are).
+``gg_dt_over_tc`` > 0 gives the drops and the whole-deposit relaxations their own time step
+(their steps scale as 1 / dt); the final settle and the release check keep dt_over_tc.
 A drop (or a whole-deposit relaxation) whose integration fails on an overlap or a grain out
 of the box while its mobile grains' mean downhill velocity exceeds RUNAWAY_VX is a runaway
 flow, as in the final settle (:func:`.settle.runaway`): the layer ends ``flowing`` with the
@@ -117,7 +119,7 @@ def relax_whole(deposit: Deposit, cfg: PrepareConfig, crit: StaticCriterion, sam
     of the mobile grains in sqrt(g <d>)) is appended to it: what the deposit does while it
     relaxes, read only (the trajectory is the same with or without)."""
     t0 = _time.perf_counter()
-    sim = deposit.simulation(cfg.model(), cfg.alpha)
+    sim = deposit.simulation(cfg.drop_model(), cfg.alpha)
     own = cfg.gg_dynamics == "own"
     mob = sim.fixed == 0
     settled = False
@@ -171,7 +173,7 @@ def _relax_drop(deposit: Deposit, g: int, cfg: PrepareConfig, crit: StaticCriter
     (``drop_replays`` counts them). A region whose grains stay within reach is simulated
     exactly as without this test."""
     L = deposit.L
-    model = cfg.model()
+    model = cfg.drop_model()
     local = cfg.gg_scheme == "local"
     reach = cfg.gg_shell - 2.0 * float(np.max(deposit.radius[:deposit.n]))
     limit = min(0.4 * cfg.gg_shell, 0.9 * reach)   # the end test (0.4 gg_shell by default)

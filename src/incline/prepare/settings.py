@@ -70,6 +70,7 @@ class PrepareConfig:
     gg_global_rows: float = 0.25
     gg_checkpoint_every: int = 200
     gg_dynamics: str = "damped"
+    gg_dt_over_tc: float = 0.0
     flow_detect: str = "shadow"
     flow_window: float = 50.0
     flow_ke_min: float = 1.0
@@ -125,6 +126,15 @@ class PrepareConfig:
         return ContactModel(kn=self.kn, kt_over_kn=self.kt_over_kn, mu=self.mu,
                             restitution=self.restitution, dt_over_tc=self.dt_over_tc,
                             rolling_friction=self.rolling_friction)
+
+    def drop_model(self) -> ContactModel:
+        """The contact model of GG's drops and whole-deposit relaxations: :meth:`model` with
+        the time step gg_dt_over_tc t_c where gg_dt_over_tc > 0 (0: dt_over_tc, the same as
+        the rest of the layer). The final settle and the release check always run at
+        dt_over_tc."""
+        if self.gg_dt_over_tc <= 0.0:
+            return self.model()
+        return dataclasses.replace(self.model(), dt_over_tc=self.gg_dt_over_tc)
 
     def grain_area(self) -> float:
         """Mean grain area pi/4 <d^2> of the size distribution, in <d>^2."""

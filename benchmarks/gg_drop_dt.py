@@ -1,0 +1,148 @@
+"""GG with its drops at a longer time step (``gg_dt_over_tc``) against today's (the drops at
+dt_over_tc = 1/50): the cost and the layer statistics on paired seeds (issue 17, lever 3:
+GG <= 45 s at N = 3600 on one core, with phi, Z, |a2|, |a4| and the static fraction near
+alpha_c within 1.5 standard errors of today's).
+
+Usage:
+    python benchmarks/gg_drop_dt.py run OUT.jsonl N ALPHAS SEEDS DT[,DT...] [FIELD=VALUE ...]
+    python benchmarks/gg_drop_dt.py table OUT.jsonl [OUT2.jsonl ...]
+
+``run``: one GG layer per (alpha, seed, dt) (dt 0: today's drops), aspect 1/6, one record per
+layer appended to OUT.jsonl (a rerun skips the layers already there, so a killed run goes
+on): outcome, phi_bulk, Z_bulk, the bulk contact-angle anisotropy |a2|, |a4| (the order-2
+and order-4 Fourier amplitudes of P(psi) from incline.micro, static layers only), the mean
+steps per drop and the CPU time of the preparation (this process, NUMBA_NUM_THREADS=1 is
+the fair figure for one core). FIELD=VALUE: further PrepareConfig fields for every layer
+(e.g. flow_detect=on).
+
+``table``: per (N, alpha, dt): layers, static fraction and its binomial standard error, and
+over the static layers the mean +- standard error of phi, Z, |a2|, |a4|, CPU; then, for each
+dt against dt 0 on the seeds both ran (paired): the mean difference of each statistic in
+units of the standard error of the paired differences, and the difference of the static
+fractions in units of their combined standard error.
+"""
+import json
+import math
+import sys
+import time
+from collections import defaultdict
+
+import numpy as np
+
+STATS = ("phi", "Z", "a2", "a4")
+
+
+def one(n, alpha, seed, dt, extra):
+    """Prepare and measure one layer; its record."""
+    from incline.micro import analyse_layer
+    from incline.prepare import PrepareConfig, prepare_layer
+    cfg = PrepareConfig(prep="GG", alpha=alpha, n_grains=n, seed=seed, aspect=0.1667,
+                        gg_dt_over_tc=dt, **extra)
+    c = time.process_time()
+    ds = prepare_layer(cfg)
+    cpu = time.process_time() - c
+    a = ds.attrs
+    rec = dict(n=n, alpha=alpha, seed=seed, dt=dt, extra=extra, outcome=a["outcome"],
+               phi=float(a["phi_bulk"]), Z=float(a["Z_bulk"]), cpu=round(cpu, 2),
+               steps=float(a["info_drop_steps_mean"]), t_settle=float(a["info_t_settle"]))
+    if a["outcome"] == "static":
+        m = analyse_layer(ds)
+        for k in (2, 4):
+            rec[f"a{k}"] = float(np.hypot(m["fourier_a"].sel(harmonic=k), m["fourier_b"].sel(harmonic=k)))
+    return rec
+
+
+def _parse(v):
+    try:
+        return float(v)
+    except ValueError:
+        return v
+
+
+def run(out, n, alphas, seeds, dts, extra):
+    done = set()
+    try:
+        with open(out) as f:
+            for line in f:
+                r = json.loads(line)
+                done.add((r["n"], r["alpha"], r["seed"], r["dt"], json.dumps(r["extra"], sort_keys=True)))
+    except FileNotFoundError:
+        pass
+    from incline.prepare import PrepareConfig, prepare_layer
+    prepare_layer(PrepareConfig(prep="GG", n_grains=100, aspect=0.5))   # compile, not timed
+    key = json.dumps(extra, sort_keys=True)
+    for alpha in alphas:
+        for seed in seeds:
+            for dt in dts:   # interleaved: both see the same machine load
+                if (n, alpha, seed, dt, key) in done:
+                    continue
+                rec = one(n, alpha, seed, dt, extra)
+                with open(out, "a") as f:
+                    f.write(json.dumps(rec) + "\n")
+                print(json.dumps(rec), flush=True)
+
+
+def _mse(v):
+    v = np.asarray(v, float)
+    if v.size == 0:
+        return math.nan, math.nan
+    return float(v.mean()), float(v.std(ddof=1) / math.sqrt(v.size)) if v.size > 1 else math.nan
+
+
+def table(paths):
+    recs = [json.loads(line) for p in paths for line in open(p)]
+    groups = defaultdict(dict)   # (n, alpha, dt) -> seed -> record
+    for r in recs:
+        groups[(r["n"], r["alpha"], r["dt"])][r["seed"]] = r
+    print("| N | alpha | gg_dt_over_tc | layers | static fraction | phi_bulk | Z_bulk | abs(a2) | abs(a4) | CPU per layer (s) |")
+    print("|---|---|---|---|---|---|---|---|---|---|")
+    for (n, alpha, dt), by in sorted(groups.items()):
+        rs = list(by.values())
+        st = [r for r in rs if r["outcome"] == "static"]
+        f = len(st) / len(rs)
+        fse = math.sqrt(f * (1 - f) / len(rs))
+        cells = []
+        for s in STATS:
+            m, e = _mse([r[s] for r in st if s in r])
+            cells.append(f"{m:.4f} +- {e:.4f}")
+        c, ce = _mse([r["cpu"] for r in rs])
+        print(f"| {n} | {alpha:g} | {dt:g} | {len(rs)} | {f:.2f} +- {fse:.2f} | " + " | ".join(cells)
+              + f" | {c:.1f} +- {ce:.1f} |")
+    print()
+    print("Paired against gg_dt_over_tc 0 (today), the same seeds: mean difference / standard error"
+          " of the paired differences (static in both); static fraction: difference / combined"
+          " standard error")
+    print("| N | alpha | gg_dt_over_tc | pairs | phi | Z | abs(a2) | abs(a4) | static fraction | CPU ratio |")
+    print("|---|---|---|---|---|---|---|---|---|---|")
+    for (n, alpha, dt), by in sorted(groups.items()):
+        ref = groups.get((n, alpha, 0.0))
+        if dt == 0 or not ref:
+            continue
+        seeds = sorted(set(by) & set(ref))
+        cells = []
+        for s in STATS:
+            d = [by[k][s] - ref[k][s] for k in seeds if s in by[k] and s in ref[k]]
+            m, e = _mse(d)
+            cells.append(f"{m / e:+.2f}" if e and e > 0 else "-")
+        fa = np.mean([by[k]["outcome"] == "static" for k in seeds])
+        fb = np.mean([ref[k]["outcome"] == "static" for k in seeds])
+        se = math.sqrt((fa * (1 - fa) + fb * (1 - fb)) / len(seeds))
+        cells.append(f"{fa:.2f} vs {fb:.2f} ({(fa - fb) / se:+.2f})" if se > 0 else f"{fa:.2f} vs {fb:.2f}")
+        ratio = sum(ref[k]["cpu"] for k in seeds) / sum(by[k]["cpu"] for k in seeds)
+        print(f"| {n} | {alpha:g} | {dt:g} | {len(seeds)} | " + " | ".join(cells) + f" | {ratio:.2f}x |")
+
+
+def main(argv):
+    if argv[0] == "run":
+        out, n, alphas, seeds, dts = argv[1], int(argv[2]), argv[3], argv[4], argv[5]
+        extra = {k: _parse(v) for k, v in (a.split("=", 1) for a in argv[6:])}
+        run(out, n, [float(a) for a in alphas.split(",")], [int(s) for s in seeds.split(",")],
+            [float(d) for d in dts.split(",")], extra)
+    elif argv[0] == "table":
+        table(argv[1:])
+    else:
+        raise SystemExit(__doc__)
+
+
+if __name__ == "__main__":
+    main(sys.argv[1:])
