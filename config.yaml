@@ -85,10 +85,14 @@ scales:
     prepare_options: {av_flow_alpha: 18}
     alpha_c:
       preps: [GG, RL, AV]
-      # the first bracket, around the transitions measured at N = 900 (RL 16.75, AV 16.5,
-      # GG 24.5 deg, docs/prepare.md) and N = 3600 (RL, AV flow above ~15.5); bisected
-      # to 0.25 deg at the study's N = 3600, aspect 1/6
-      alphas: {GG: [21, 27], RL: [13, 19], AV: [13, 19]}
+      # the first bracket, around the transitions measured at the same N and aspect by the
+      # alpha_c study (variant h24: RL and AV 15.50 deg, static 4/4 at 14, 0/4 from 15.75;
+      # docs/alpha_c.md) and, for GG, between the static 21 and flowing 27 deg of N = 3600
+      # layers (docs/prepare.md) and GG's 24.75 at N = 900; bisected to 0.25 deg. A bracket
+      # that holds no transition is widened (up to 45 deg) and said so. (The former 13-19
+      # and 21-27 ran 4 more flowing layers for RL and for AV and one more round for GG:
+      # benchmarks/paper_walltime.py, docs/cluster.md.)
+      alphas: {GG: [21, 25], RL: [14, 17], AV: [14, 17]}
       # 4 seeds, not 6: the scan's CPU two thirds (benchmarks/paper_walltime.py, docs/cluster.md)
       seeds: [0, 1, 2, 3]
       resolution: 0.25

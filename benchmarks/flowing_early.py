@@ -1,6 +1,6 @@
 """Validation of the early flowing criterion (``incline.prepare.flowing``) against today's answer.
 
-    python benchmarks/flowing_early.py run OUT.jsonl N PREP ALPHAS SEEDS [MAX_TIME]
+    python benchmarks/flowing_early.py run OUT.jsonl N PREP ALPHAS SEEDS [MAX_TIME] [FIELD=VALUE ...]
     python benchmarks/flowing_early.py table OUT.jsonl [OUT2.jsonl ...] [--window W]
         [--ke-min K] [--vx-min V] [--trend-tol T]
     python benchmarks/flowing_early.py from-layers OUT.jsonl LAYER.nc [LAYER.nc ...]
@@ -16,7 +16,8 @@ energy per grain and mean downhill velocity): the data for a call during the dro
 thread, one layer at a time) with ``flow_detect="shadow"``: the criterion records when it
 would have called the layer flowing while the run goes on to today's answer (static, or
 flowing at MAX_TIME, default 1000). One JSON line per layer is appended to OUT.jsonl (a
-rerun skips the layers already there): outcome, settling time, the criterion's call (time
+rerun skips the layers already there; FIELD=VALUE: further PrepareConfig fields, e.g.
+av_flow_alpha=18 as at the paper scale, kept in the record's ``extra``): outcome, settling time, the criterion's call (time
 and wall seconds), wall seconds in all, and the own-dynamics samples (time, kinetic energy
 per grain, mean downhill velocity). AV: the flow at av_flow_alpha does not depend on the
 target angle, so it is run once per seed, saved as a state file and restored for every
@@ -59,18 +60,21 @@ def _record(cfg, outcome, info, layer_vars, wall, wall_before=0.0, t_before=0.0)
                                               cfg.flow_trend_tol], **s)
 
 
-def run(out: Path, n: int, prep: str, alphas, seeds, max_time: float):
+def run(out: Path, n: int, prep: str, alphas, seeds, max_time: float, extra=None):
     numba.set_num_threads(1)
+    extra = dict(extra or {})
+    key = json.dumps(extra, sort_keys=True)
     done = set()
     if out.exists():
         for line in out.read_text().splitlines():
             r = json.loads(line)
-            done.add((r["prep"], r["n"], r["alpha"], r["seed"], r["max_time"]))
+            done.add((r["prep"], r["n"], r["alpha"], r["seed"], r["max_time"],
+                      json.dumps(r.get("extra", {}), sort_keys=True)))
     for seed in seeds:
-        todo = [a for a in alphas if (prep, n, a, seed, max_time) not in done]
+        todo = [a for a in alphas if (prep, n, a, seed, max_time, key) not in done]
         if not todo:
             continue
-        base = dict(prep=prep, n_grains=n, seed=seed, max_time=max_time, flow_detect="shadow")
+        base = dict(prep=prep, n_grains=n, seed=seed, max_time=max_time, flow_detect="shadow", **extra)
         flowed = None
         if prep == "AV":   # the flow stage once per seed (it does not depend on alpha)
             cfg = PrepareConfig(alpha=todo[0], **base)
@@ -93,6 +97,8 @@ def run(out: Path, n: int, prep: str, alphas, seeds, max_time: float):
                 proto = rain.prepare_rl if prep == "RL" else grain_by_grain.prepare_gg
                 sim, outcome, info, lv = proto(cfg, np.random.default_rng(seed))
                 rec = _record(cfg, outcome, info, lv, time.perf_counter() - t0)
+            if extra:
+                rec["extra"] = extra
             with out.open("a") as f:
                 f.write(json.dumps(rec) + "\n")
             print(f"{prep} N={n} alpha={alpha:g} seed={seed}: {outcome:8s} t_settle={rec['t_settle']:7.1f} "
@@ -252,9 +258,17 @@ def main(argv):
         from_layers(Path(argv[1]), argv[2:])
     elif argv[0] == "run":
         out, n, prep, alphas, seeds = argv[1], int(argv[2]), argv[3], argv[4], argv[5]
-        max_time = float(argv[6]) if len(argv) > 6 else 1000.0
+        rest = argv[6:]
+        max_time = float(rest.pop(0)) if rest and "=" not in rest[0] else 1000.0
+        extra = {}
+        for kv in rest:
+            k, v = kv.split("=", 1)
+            try:
+                extra[k] = float(v)
+            except ValueError:
+                extra[k] = v
         run(Path(out), n, prep, [float(a) for a in alphas.split(",")],
-            [int(s) for s in seeds.split(",")], max_time)
+            [int(s) for s in seeds.split(",")], max_time, extra)
     elif argv[0] == "table":
         d = PrepareConfig()
         par = dict(window=d.flow_window, ke_min=d.flow_ke_min, vx_min=d.flow_vx_min,

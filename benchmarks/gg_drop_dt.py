@@ -13,16 +13,21 @@ on): outcome, phi_bulk, Z_bulk, the bulk contact-angle anisotropy |a2|, |a4| (th
 and order-4 Fourier amplitudes of P(psi) from incline.micro, static layers only), the mean
 steps per drop and the CPU time of the preparation (this process, NUMBA_NUM_THREADS=1 is
 the fair figure for one core). FIELD=VALUE: further PrepareConfig fields for every layer
-(e.g. flow_detect=on).
+(e.g. flow_detect=on). With SAVE_LAYERS=DIR in the environment each layer is also written to
+DIR/GG_n{N}_a{alpha}_s{seed}_dt{dt}.nc (e.g. to measure the responses of the layers near
+alpha_c).
 
 ``table``: per (N, alpha, dt): layers, static fraction and its binomial standard error, and
 over the static layers the mean +- standard error of phi, Z, |a2|, |a4|, CPU; then, for each
-dt against dt 0 on the seeds both ran (paired): the mean difference of each statistic in
-units of the standard error of the paired differences, and the difference of the static
-fractions in units of their combined standard error.
+dt against dt 0 on the seeds both ran: the difference of each statistic's means in units of
+the combined standard error of the two means, and (paired) the mean difference in units of
+the standard error of the paired differences, which is smaller where the same seed's two
+layers stay correlated; the difference of the static fractions in units of their combined
+standard error.
 """
 import json
 import math
+import os
 import sys
 import time
 from collections import defaultdict
@@ -42,6 +47,11 @@ def one(n, alpha, seed, dt, extra):
     ds = prepare_layer(cfg)
     cpu = time.process_time() - c
     a = ds.attrs
+    save = os.environ.get("SAVE_LAYERS")
+    if save:
+        from incline.io import write_netcdf
+        os.makedirs(save, exist_ok=True)
+        write_netcdf(ds, os.path.join(save, f"GG_n{n}_a{alpha:g}_s{seed}_dt{dt:g}.nc"))
     rec = dict(n=n, alpha=alpha, seed=seed, dt=dt, extra=extra, outcome=a["outcome"],
                phi=float(a["phi_bulk"]), Z=float(a["Z_bulk"]), cpu=round(cpu, 2),
                steps=float(a["info_drop_steps_mean"]), t_settle=float(a["info_t_settle"]))
@@ -109,9 +119,10 @@ def table(paths):
         print(f"| {n} | {alpha:g} | {dt:g} | {len(rs)} | {f:.2f} +- {fse:.2f} | " + " | ".join(cells)
               + f" | {c:.1f} +- {ce:.1f} |")
     print()
-    print("Paired against gg_dt_over_tc 0 (today), the same seeds: mean difference / standard error"
-          " of the paired differences (static in both); static fraction: difference / combined"
-          " standard error")
+    print("Against gg_dt_over_tc 0 (today), on the seeds both ran: each statistic's difference of"
+          " means in units of the combined standard error of the two means, and (paired) the"
+          " mean difference in units of the standard error of the paired differences (layers"
+          " static in both); static fraction: difference / combined binomial standard error")
     print("| N | alpha | gg_dt_over_tc | pairs | phi | Z | abs(a2) | abs(a4) | static fraction | CPU ratio |")
     print("|---|---|---|---|---|---|---|---|---|---|")
     for (n, alpha, dt), by in sorted(groups.items()):
@@ -121,9 +132,11 @@ def table(paths):
         seeds = sorted(set(by) & set(ref))
         cells = []
         for s in STATS:
-            d = [by[k][s] - ref[k][s] for k in seeds if s in by[k] and s in ref[k]]
-            m, e = _mse(d)
-            cells.append(f"{m / e:+.2f}" if e and e > 0 else "-")
+            both = [k for k in seeds if s in by[k] and s in ref[k]]
+            (ma, ea), (mb, eb) = _mse([by[k][s] for k in both]), _mse([ref[k][s] for k in both])
+            m, e = _mse([by[k][s] - ref[k][s] for k in both])
+            comb = f"{(ma - mb) / math.hypot(ea, eb):+.2f}" if ea > 0 or eb > 0 else "-"
+            cells.append(f"{comb} (paired {m / e:+.2f})" if e and e > 0 else comb)
         fa = np.mean([by[k]["outcome"] == "static" for k in seeds])
         fb = np.mean([ref[k]["outcome"] == "static" for k in seeds])
         se = math.sqrt((fa * (1 - fa) + fb * (1 - fb)) / len(seeds))

@@ -34,6 +34,7 @@ import math
 from collections import defaultdict
 from pathlib import Path
 
+import numpy as np
 import yaml
 
 from incline.prepare.alpha_c import next_angles
@@ -137,6 +138,15 @@ def main(argv=None):
     ap.add_argument("--flowing-factor", type=float, default=1.0,
                     help="a flowing layer costs this fraction of the model's run to max_time "
                          "(0.2: issue 17's target for an early flowing criterion)")
+    ap.add_argument("--layer-s", default="",
+                    help="PREP=STATIC/FLOWING,...: measured CPU seconds of one layer of the "
+                         "scale's N (a static one, a flowing one; AV without its flow stage "
+                         "where --av-flow-s is given, which it then adds to a seed's first), "
+                         "used instead of the model for that preparation's scan and study "
+                         "layers, e.g. the per-job costs of a paper-scale run "
+                         "(benchmarks/run_costs.py); STATIC and FLOWING may each be "
+                         "ALPHA:S;ALPHA:S...: measured at several tilts, interpolated linearly "
+                         "in alpha (held constant beyond the first and last)")
     ap.add_argument("--respond-near-s", default="",
                     help="PREP=S,...: a respond job of a layer at >= 0.9 alpha_c costs S seconds "
                          "(e.g. GG=450: the measured GG layer at 22 deg, docs/response.md)")
@@ -169,7 +179,18 @@ def main(argv=None):
     calib_respond = {p: (model_respond_s("incremental", 3600, 13, 5) / m if args.calibrate else 1.0)
                      for p, m in MEASURED_RESPOND_3600.items()}
 
-    def layer_s(prep, N, max_time, static):
+    measured_layer = {}
+    for kv in filter(None, args.layer_s.split(",")):
+        k, v = kv.split("=")
+        measured_layer[k] = tuple(sorted(tuple(float(y) for y in p.split(":")) if ":" in p
+                                         else (0.0, float(p)) for p in part.split(";"))
+                                  for part in v.split("/"))
+
+    def layer_s(prep, N, max_time, static, alpha=0.0):
+        if prep in measured_layer:
+            pts = measured_layer[prep][0 if static else 1]
+            c = float(np.interp(float(alpha), [a for a, _ in pts], [c for _, c in pts]))
+            return c + (args.av_flow_s if prep == "AV" else 0.0)
         s = model_layer_s(prep, N, max_time, static) / calib[prep]
         return s if static else s * args.flowing_factor
 
@@ -205,7 +226,7 @@ def main(argv=None):
                     n_scan = int(scan["n_grains"])
                     jobs.append(dag.add(f"scan {prep} {afmt(a)} {s}", "prepare_scan",
                                         shared_flow(prep, n_scan, s,
-                                                    layer_s(prep, n_scan, scan["max_time"], static)),
+                                                    layer_s(prep, n_scan, scan["max_time"], static, a)),
                                         [prev] if prev else []))
             nxt, status, _ = next_angles(counts, resolution=scan["resolution"], grid=scan["grid"],
                                          round_index=k, max_rounds=scan["max_rounds"])
@@ -219,7 +240,6 @@ def main(argv=None):
         last_round[prep] = prev
         f = {a: n_s / n for a, (n_s, n) in sorted(counts.items())}
         from incline.prepare.alpha_c import critical_angle
-        import numpy as np
         ac_scan[prep] = float(critical_angle(np.array(list(f)), np.array(list(f.values())))[0])
         dag.add(f"alpha_c {prep}", "alpha_c", files_s("alpha_c", len(counts) * len(sseeds)), [prev])
     # the study's angles
@@ -244,7 +264,7 @@ def main(argv=None):
             static = frac_of[p].get(a, 0.0) < args.flowing_from and float(a) < true_ac[p]
             for s in seeds:
                 j = dag.add(f"prepare {p} {a} {s}", "prepare",
-                            shared_flow(p, N, s, layer_s(p, N, P["max_time"], static)), gate)
+                            shared_flow(p, N, s, layer_s(p, N, P["max_time"], static, a)), gate)
                 layers.append(j)
                 if static:
                     static_layers[(p, a)].append(j)
@@ -278,7 +298,8 @@ def main(argv=None):
           f"{args.flowing_factor} x the run to max_time; "
           + (f"AV flow stages shared per seed ({args.av_flow_s:g} s each); " if args.av_flow_s > 0 else "")
           + ("layer and respond costs calibrated to the measured jobs at N = 3600" if args.calibrate
-             else "layer and respond costs from the model, uncalibrated"))
+             else "layer and respond costs from the model, uncalibrated")
+          + (f"; measured layer costs (static/flowing, s) {measured_layer}" if measured_layer else ""))
     print("\nthe model against measured static layers at N = 3600, alpha 0, one thread:")
     for p, meas in measured_static.items():
         pred = model_layer_s(p, 3600, P["max_time"], True)

@@ -254,8 +254,9 @@ def test_prepare_options_reach_the_config_and_the_code():
         if p.choices:
             value = next(c for c in p.choices if c != p.default)
         else:
-            value = next(p.type(v) for v in (p.default * 0.5, p.default * 1.5, p.default + 1,
-                                             p.default + 2)
+            mid = [0.5 * (p.lo + p.hi)] if p.lo is not None and p.hi is not None else []
+            value = next(p.type(v) for v in [p.default * 0.5, p.default * 1.5, p.default + 1,
+                                             p.default + 2] + mid
                          if p.ok(p.type(v)) and p.type(v) != p.default)
         args = parser.parse_args([a.option_strings[0], str(value)])
         assert getattr(args, name) != a.default, name
