@@ -43,6 +43,20 @@ def test_docs_quote_the_committed_alpha_c():
         assert f"**{float(ds.alpha_c.sel(variant=v, prep=p)):.2f}**" in row, row
 
 
+def test_docs_hold_the_table_the_committed_dataset_gives():
+    # every row and static-count line `incline alpha-c-study-table` writes from study.nc is
+    # in docs/alpha_c.md as written
+    r = subprocess.run([sys.executable, "-m", "incline.cli", "alpha-c-study-table", str(STUDY)],
+                       capture_output=True, text=True, cwd=REPO)
+    assert r.returncode == 0, r.stderr
+    text = (REPO / "docs" / "alpha_c.md").read_text()
+    lines = [x for x in r.stdout.splitlines() if x.startswith(("| ", "- "))]
+    ds = read(STUDY, "AlphaCStudy")
+    assert len(lines) == 1 + 2 * len(_scans(ds))
+    missing = [x for x in lines if x not in text]
+    assert not missing, missing
+
+
 def test_the_figure_is_made_from_the_committed_dataset(tmp_path):
     r = subprocess.run([sys.executable, "-m", "incline.cli", "alpha-c-study-figure", str(STUDY),
                         "--outdir", str(tmp_path)], capture_output=True, text=True, cwd=REPO)

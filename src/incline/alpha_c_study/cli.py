@@ -1,5 +1,6 @@
-"""``incline alpha-c-study`` (the AlphaCStudy dataset from the scans' layers) and
-``incline alpha-c-study-figure`` (its figure)."""
+"""``incline alpha-c-study`` (the AlphaCStudy dataset from the scans' layers),
+``incline alpha-c-study-figure`` (its figure) and ``incline alpha-c-study-table`` (its
+Markdown table)."""
 from __future__ import annotations
 
 from ..parameters import add_option
@@ -52,6 +53,13 @@ def _figure(args):
     return 0
 
 
+def _table(args):
+    from ..datasets import read
+    from .table import markdown
+    print(markdown(read(args.study, "AlphaCStudy")), end="")
+    return 0
+
+
 def register(sub):
     p = sub.add_parser("alpha-c-study", help="the alpha_c study's dataset (AlphaCStudy) from "
                        "the layers of every (variant, prep) scan")
@@ -74,3 +82,7 @@ def register(sub):
                    "default %(default)s")
     add_option(q, "dpi")
     q.set_defaults(func=_figure)
+    t = sub.add_parser("alpha-c-study-table", help="the study's table and static counts per "
+                       "angle, as the Markdown of docs/alpha_c.md")
+    t.add_argument("study", help="AlphaCStudy file (incline alpha-c-study)")
+    t.set_defaults(func=_table)
