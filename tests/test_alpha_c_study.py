@@ -144,6 +144,22 @@ def test_the_scan_and_the_collect_agree():
     assert abs(ac - np.median(thresholds)) <= 0.25
 
 
+def test_an_option_older_layers_lack_is_at_its_default():
+    """A reference scanned before rolling_friction and gg_dt_over_tc existed (its layers do
+    not record them) and a later variant at rolling_friction 0.02 that records gg_dt_over_tc
+    at its default: the variant differs from the reference in rolling_friction alone (the
+    reference ran at the defaults), so it is a one-option sensitivity."""
+    ref = synthetic_scan({15: 1.0, 17: 0.0}, variant="ref")
+    for k in ("rolling_friction", "gg_dt_over_tc"):
+        ref["options"].pop(k, None)
+    mu = synthetic_scan({15: 1.0, 18: 0.0}, variant="mu", rolling_friction=0.02,
+                        gg_dt_over_tc=0.0)
+    ds = study_dataset([ref, mu], reference="ref")
+    assert ds.attrs["varied"] == "rolling_friction"
+    np.testing.assert_array_equal(ds.option_rolling_friction.values, [0.0, 0.02])
+    assert groups(ds)[2] == {"rolling_friction": ["ref", "mu"]}
+
+
 def test_options_varied_between_variants_and_round_trip(tmp_path):
     """option_<name> for the item-4 parameters and whatever the variants vary; the dataset
     written per scan and collected again is the same; a bad value breaks the contract."""
@@ -153,7 +169,7 @@ def test_options_varied_between_variants_and_round_trip(tmp_path):
     ds = study_dataset([a, b, c], reference="ref")
     assert ds.attrs["varied"] == "base_spacing gg_scheme kn"
     np.testing.assert_array_equal(ds.option_kn.values, [1e3, 1e4, 1e3])
-    assert list(ds.option_gg_scheme.values) == ["None", "None", "full"]
+    assert list(ds.option_gg_scheme.values) == ["local", "local", "full"]   # absent: default
     assert np.isnan(ds.static_fraction.sel(variant="ref", alpha=16.0, prep="RL"))
     ref, thick, sens = groups(ds)
     assert ref == "ref" and thick == ["ref"] and sens == {"kn": ["ref", "kn"]}  # sp: two options
@@ -189,6 +205,23 @@ def test_thickness_variants_and_figure(tmp_path):
     from incline.figures._common import save
     for p in save(fig, tmp_path, "f"):
         assert p.stat().st_size > 1000
+
+
+def test_an_option_off_in_the_reference_gets_a_linear_axis():
+    """kn over a decade is drawn on a log axis; rolling_friction 0 ... 0.2 (0 in the
+    reference, which a log axis cannot show) on a linear one with the reference's point."""
+    scans = [synthetic_scan({16: 1.0, 17: 0.0}, variant="h12"),
+             synthetic_scan({16: 1.0, 18: 0.0}, variant="kn1e4", kn=1e4),
+             synthetic_scan({17: 1.0, 18: 0.0}, variant="mu_r002", rolling_friction=0.02),
+             synthetic_scan({20: 1.0, 23: 0.0}, variant="mu_r02", rolling_friction=0.2)]
+    ds = study_dataset(scans, reference="h12")
+    fig = figure(ds)
+    titles = [ax.get_title() for ax in fig.axes[:3]]
+    kn, mu = titles.index("kn (reference h12)"), titles.index("rolling_friction (reference h12)")
+    assert fig.axes[kn].get_xscale() == "log"
+    assert fig.axes[mu].get_xscale() == "linear"
+    xs = sorted(x for line in fig.axes[mu].get_lines() for x in line.get_xdata())
+    assert xs[0] == 0.0 and xs[-1] == 0.2
 
 
 def test_a_choice_varied_by_a_variant_gets_a_categorical_column():

@@ -14,7 +14,8 @@ Per (variant, prep), from its layers (whatever round made them):
 
 Per variant: N, aspect and period L of its layers, and the value of each preparation option
 that the study varies (``option_<name>``, read from the layers' ``prep_<name>`` attributes,
-so the dataset says what was run, not what was asked); the item-4 parameters of issue 19
+so the dataset says what was run, not what was asked; an option that older layers do not
+record is at its default, which is what they ran); the item-4 parameters of issue 19
 (:data:`SHOWN`) are always recorded, and every option as JSON (``options_json``).
 
 Per layer (dimension ``layer``): its variant, prep, alpha, seed, outcome, h and phi_bulk, so
@@ -217,9 +218,23 @@ def study_dataset(scans, *, reference=None, phi_angles=2) -> xr.Dataset:
     return stamp(ds, "AlphaCStudy")
 
 
+def _option_defaults():
+    """PrepareConfig's default of each preparation option."""
+    import dataclasses
+
+    from ..prepare.settings import PrepareConfig
+    return {f.name: f.default for f in dataclasses.fields(PrepareConfig)
+            if f.default is not dataclasses.MISSING}
+
+
 def _variant_options(ds, options, variants):
-    """n_grains, aspect, L and option_<name> per variant (module docstring)."""
+    """n_grains, aspect, L and option_<name> per variant (module docstring). An option that a
+    variant's layers do not record (they predate it) is at its default: every option is added
+    with a default that leaves the layers as they were, so a scan run before it ran at it."""
+    defaults = _option_defaults()
     names = sorted({k for v in variants for k in options[v]} - {"n_grains", "aspect", "L"})
+    options = {v: {**{k: defaults[k] for k in names if k in defaults}, **options[v]}
+               for v in variants}
     varied = [k for k in names if len({str(options[v].get(k)) for v in variants}) > 1]
     ds["n_grains"] = ("variant", np.array([options[v]["n_grains"] for v in variants], np.int64),
                       attrs("1", "mobile grains N of the variant's layers"))

@@ -106,8 +106,10 @@ def figure(ds):
         for r in (0, 1):
             axes[r, c].set_xlabel(xlabel)
             xs = [x_of[preps[0]](v) for v in variants]
-            xs = [x for x in xs if np.isfinite(x) and x > 0]
-            if key != "h" and xs and max(xs) / min(xs) >= 10:
+            xs = [x for x in xs if np.isfinite(x)]
+            # a log axis for a wide positive range (kn); linear where a value is 0 (an option
+            # off in the reference, as rolling_friction), which a log axis cannot show
+            if key != "h" and xs and min(xs) > 0 and max(xs) / min(xs) >= 10:
                 axes[r, c].set_xscale("log")
         title = "thickness" if key == "h" else f"{key} (reference {ref})"
         axes[0, c].set_title(title)
