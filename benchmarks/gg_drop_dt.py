@@ -152,7 +152,8 @@ def table(paths):
         seeds = sorted(set(by) & set(ref))
         cells = []
         for s in STATS:
-            both = [k for k in seeds if s in by[k] and s in ref[k]]
+            both = [k for k in seeds if by[k]["outcome"] == ref[k]["outcome"] == "static"
+                    and s in by[k] and s in ref[k]]
             (ma, ea), (mb, eb) = _mse([by[k][s] for k in both]), _mse([ref[k][s] for k in both])
             m, e = _mse([by[k][s] - ref[k][s] for k in both])
             comb = f"{(ma - mb) / math.hypot(ea, eb):+.2f}" if ea > 0 or eb > 0 else "-"
