@@ -22,6 +22,10 @@ LABELS = {"kn": "kn (<m> g / <d>)", "restitution": "restitution e",
           "base_d_scale": "base disc diameter / grain's", "mu": "friction mu"}
 
 
+#: columns per block: a study varying more options wraps onto further pairs of rows
+MAX_COLUMNS = 5
+
+
 def groups(ds):
     """(reference, thickness variants, {option: variants changing only it}) of ``ds``."""
     variants = [str(v) for v in ds.variant.values]
@@ -79,8 +83,16 @@ def figure(ds):
     """The figure (module docstring) as a matplotlib Figure."""
     ref, thick, sens = groups(ds)
     cols = ["h"] + sorted(sens)
-    fig, axes = plt.subplots(2, len(cols), figsize=(3.0 * len(cols), 5.0), squeeze=False,
-                             sharey="row")
+    nc = min(len(cols), MAX_COLUMNS)          # columns per block of two rows (alpha_c, phi)
+    nb = -(-len(cols) // nc)
+    grid = plt.subplots(2 * nb, nc, figsize=(3.0 * nc, 5.0 * nb), squeeze=False, sharey="row")
+    fig = grid[0]
+    for k in range(len(cols), nb * nc):        # the last block's empty places
+        for r in (0, 1):
+            fig.delaxes(grid[1][2 * (k // nc) + r, k % nc])
+    # axes[r, c]: row r (0 alpha_c, 1 phi) of column c, whichever block it is in
+    axes = np.array([[grid[1][2 * (c // nc) + r, c % nc] for c in range(len(cols))]
+                     for r in (0, 1)])
     preps = [str(p) for p in ds.prep.values]
     for c, key in enumerate(cols):
         if key == "h":
@@ -113,8 +125,9 @@ def figure(ds):
                 axes[r, c].set_xscale("log")
         title = "thickness" if key == "h" else f"{key} (reference {ref})"
         axes[0, c].set_title(title)
-    axes[0, 0].set_ylabel("alpha_c (deg)")
-    axes[1, 0].set_ylabel("phi_bulk")
+    for c in range(0, len(cols), nc):
+        axes[0, c].set_ylabel("alpha_c (deg)")
+        axes[1, c].set_ylabel("phi_bulk")
     handles = {}
     for ax in axes[0]:
         for h, lab in zip(*ax.get_legend_handles_labels()):
