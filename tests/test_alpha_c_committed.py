@@ -8,16 +8,13 @@ from pathlib import Path
 import numpy as np
 
 from incline.alpha_c_study.collect import scans_of, study_dataset
+from incline.alpha_c_study.table import scans as _scans
 from incline.datasets import read
 
 REPO = Path(__file__).resolve().parents[1]
 STUDY = REPO / "results" / "alpha_c" / "alpha_c_study" / "study.nc"
 
 
-def _scans(ds):
-    """(variant, prep) pairs with a scan in the dataset."""
-    return [(str(v), str(p)) for v in ds.variant.values for p in ds.prep.values
-            if float(ds.n_runs.sel(variant=v, prep=p).sum()) > 0]
 
 
 def test_the_committed_study_is_what_its_layers_give():
