@@ -159,6 +159,14 @@ scales:
         mu_r005: {n_grains: 900, aspect: 0.1667, rolling_friction: 0.05}
         mu_r01: {n_grains: 900, aspect: 0.1667, rolling_friction: 0.1}
         mu_r02: {n_grains: 900, aspect: 0.1667, rolling_friction: 0.2}
+        # AV with mu_r 0.1 and 0.2: its flow stage must be a steady flow above the layer's own
+        # arrest angle (RL's alpha_c 20.0 and 22.5 at these mu_r; at the default 20 deg mu_r 0.2
+        # does not flow steadily), so these two have their own av_flow_alpha, about 4 deg above
+        # RL's alpha_c as the default 20 is above h12's 16.8
+        mu_r01_av: {n_grains: 900, aspect: 0.1667, rolling_friction: 0.1, av_flow_alpha: 24,
+                    preps: [AV], alphas: {AV: [18, 22]}}
+        mu_r02_av: {n_grains: 900, aspect: 0.1667, rolling_friction: 0.2, av_flow_alpha: 26,
+                    preps: [AV], alphas: {AV: [20, 25]}}
         # how a layer is arrested (items 2, 3; docs/alpha_c.md): AV damped until static, GG
         # drops under their own dynamics
         av_until_static: {n_grains: 900, aspect: 0.1667, av_arrest: until_static, preps: [AV]}
