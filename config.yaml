@@ -87,8 +87,8 @@ scales:
       preps: [GG, RL, AV]
       # the first bracket, around the transitions measured at the same N and aspect by the
       # alpha_c study (variant h24: RL and AV 15.50 deg, static 4/4 at 14, 0/4 from 15.75;
-      # docs/alpha_c.md) and, for GG, between the static 21 and flowing 27 deg of N = 3600
-      # layers (docs/prepare.md) and GG's 24.75 at N = 900; bisected to 0.25 deg. A bracket
+      # docs/alpha_c.md; GG 22.50, static 4/4 at 21, 0/4 at 22.75 and 25, 1/4 at 23);
+      # bisected to 0.25 deg. A bracket
       # that holds no transition is widened (up to 45 deg) and said so. (The former 13-19
       # and 21-27 ran 4 more flowing layers for RL and for AV and one more round for GG:
       # benchmarks/paper_walltime.py, docs/cluster.md.)

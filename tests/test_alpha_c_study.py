@@ -160,6 +160,21 @@ def test_an_option_older_layers_lack_is_at_its_default():
     assert groups(ds)[2] == {"rolling_friction": ["ref", "mu"]}
 
 
+def test_two_scans_of_one_variant_agree_when_one_predates_an_option():
+    """RL scanned before gg_dt_over_tc existed (its layers do not record it) and GG of the
+    same variant later, recording it at its default: the same options, one variant. At
+    another value the two scans are refused as different."""
+    rl = synthetic_scan({14: 1.0, 17: 0.0}, variant="h24", prep="RL")
+    rl["options"].pop("gg_dt_over_tc", None)
+    gg = synthetic_scan({21: 1.0, 25: 0.0}, variant="h24", prep="GG", gg_dt_over_tc=0.0)
+    ds = study_dataset([rl, gg])
+    assert list(ds.prep.values) == ["GG", "RL"]
+    np.testing.assert_allclose(ds.alpha_c.sel(variant="h24").values, [23.0, 15.5])
+    odd = synthetic_scan({21: 1.0, 25: 0.0}, variant="h24", prep="GG", gg_dt_over_tc=0.04)
+    with pytest.raises(ValueError, match=r"differ in \['gg_dt_over_tc'\]"):
+        study_dataset([rl, odd])
+
+
 def test_options_varied_between_variants_and_round_trip(tmp_path):
     """option_<name> for the item-4 parameters and whatever the variants vary; the dataset
     written per scan and collected again is the same; a bad value breaks the contract."""

@@ -156,14 +156,16 @@ def study_dataset(scans, *, reference=None, phi_angles=2) -> xr.Dataset:
         raise ValueError(f"alpha-c-study: reference {reference!r} is not among the variants "
                          f"{variants}")
     done, options, resolution = {}, {}, {}
+    defaults = _option_defaults()
     for s in scans:
         key = (s["variant"], s["prep"])
         if key in done:
             raise ValueError(f"alpha-c-study: variant {key[0]} prep {key[1]} given twice")
         resolution.setdefault(s["variant"], s.get("resolution", math.nan))
         got = options.setdefault(s["variant"], s["options"])
+        # an option one scan's layers do not record (they predate it) ran at its default
         diff = sorted(k for k in set(got) | set(s["options"])
-                      if str(got.get(k)) != str(s["options"].get(k))
+                      if str(got.get(k, defaults.get(k))) != str(s["options"].get(k, defaults.get(k)))
                       and k not in ("L",))
         if diff:
             raise ValueError(f"alpha-c-study: the scans of variant {key[0]} differ in {diff}")
