@@ -135,11 +135,15 @@ scales:
         h24: {n_grains: 3600, aspect: 0.1667, av_flow_alpha: 18,
               alphas: {GG: [21, 25], RL: [14, 17], AV: [14, 17]}}
         # h = 48 at L = 6 h is 14 400 grains (a GG layer ~10 min per layer): defined, not run
-        # here; h48_L2h is the cheaper box L ~ 2 h (4 800 grains)
-        h48: {n_grains: 14400, aspect: 0.1667,
+        # here; h48_L2h is the cheaper box L ~ 2 h (4 800 grains), and h24_L2h (1 200 grains)
+        # the same box at h ~ 24, to measure what the shorter period alone changes; AV's flow
+        # stage at 18 deg as h24's
+        h48: {n_grains: 14400, aspect: 0.1667, av_flow_alpha: 18,
               alphas: {GG: [20, 24], RL: [13, 16], AV: [13, 16]}}
-        h48_L2h: {n_grains: 4800, aspect: 0.5,
+        h48_L2h: {n_grains: 4800, aspect: 0.5, av_flow_alpha: 18,
                   alphas: {GG: [20, 24], RL: [13, 16], AV: [13, 16]}}
+        h24_L2h: {n_grains: 1200, aspect: 0.5, av_flow_alpha: 18,
+                  alphas: {GG: [21, 25], RL: [14, 17], AV: [14, 17]}}
         # sensitivity (item 4), each one option changed from h12 (N = 900, h ~ 12); the time
         # step follows the contact time (dt_over_tc fixed), so kn 1e5 costs 10x kn 1e3
         kn1e4: {n_grains: 900, aspect: 0.1667, kn: 10000}
