@@ -237,6 +237,41 @@ def test_runaway_flow_is_flowing_and_other_failures_are_raised():
         _runaway(sim, SimulationError("nan", ERR_NAN), {})
 
 
+@pytest.mark.parametrize("prep", ["RL", "AV"])
+def test_a_rain_that_cannot_land_is_raised_not_called_a_runaway_flow(prep):
+    """A rain whose landing compresses the deposit beyond the engine's overlap limit (here a
+    soft contact, kn = 20, and a fall from 10 <d>: impacts at ~4.5 sqrt(g <d>) overlap
+    ~0.7 <d>) fails while the grains still fall, their mean downhill speed already above
+    RUNAWAY_VX (g sin 20 deg x 4.6 ~ 1.6): it is raised with what to change, never taken
+    for a runaway flow (before: RL "flowing" with info_runaway_time 4.57)."""
+    from incline.dem.engine import SimulationError
+    cfg = PrepareConfig(prep=prep, alpha=20.0, n_grains=200, seed=1, kn=20.0, rl_y0=10.0,
+                        av_flow_alpha=20.0, max_time=60.0)
+    with pytest.raises(SimulationError, match="while the rain still falls"):
+        prepare_layer(cfg)
+
+
+def test_a_falling_layer_is_no_runaway_flow():
+    """landed_or_raise: the same overlap failure at the same downhill speed is a runaway
+    flow when the layer moves along the slope, and raised when it still falls."""
+    from incline.dem.engine import ERR_OVERLAP, SimulationError
+    from incline.prepare.rain import landed_or_raise, still_falling
+    from incline.prepare.settle import RUNAWAY_VX
+    sim = simulation_from_layer(prepare_layer(PrepareConfig(prep="RL", alpha=0.0, n_grains=N,
+                                                            seed=1)))
+    mob = sim.fixed == 0
+    overlap = SimulationError("overlap", ERR_OVERLAP)
+    sim.vx[mob] = 2.0 * RUNAWAY_VX
+    sim.vy[mob] = -3.0 * RUNAWAY_VX                # falling faster than it slides
+    assert still_falling(sim)
+    with pytest.raises(SimulationError, match="still falls"):
+        landed_or_raise(sim, overlap, {})
+    sim.vy[mob] = 0.0                              # sliding along the slope
+    info = {}
+    assert not still_falling(sim) and landed_or_raise(sim, overlap, info) == "flowing"
+    assert info["runaway_vx"] == pytest.approx(2.0 * RUNAWAY_VX)
+
+
 def test_gg_whole_deposit_relaxation_balances_every_grain():
     """The periodic whole-deposit relaxation of the fast GG scheme (gg_global_rows) leaves
     every grain of the deposit balanced to the drop criterion (net force incl. weight

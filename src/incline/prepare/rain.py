@@ -2,6 +2,12 @@
 (> the largest diameter: no contacts), its lowest row ``rl_y0`` above the substrate's top;
 gravity acts from t = 0 and the layer settles as in :mod:`.settle`. Simulation frame and
 reduced units of docs/conventions.md.
+
+A failure of the integration while the grains still fall (their mean speed normal to the
+slope above their mean downhill speed) is raised again with what to change; it is never
+taken for a runaway flow (:func:`.settle.runaway`). It is what a thick layer meets at the
+default stiffness: at h ~ 48 <d> (N = 4800, aspect 1/2) and kn = 1e3 <m> g/<d> the rows that
+land around t ~ 7-9 compress the bottom rows beyond half a radius (docs/alpha_c.md).
 """
 from __future__ import annotations
 
@@ -20,6 +26,33 @@ def lattice(n, L, pitch, y0):
     ncol = max(1, int(L / pitch))
     k = np.arange(n)
     return (k % ncol + 0.5) * (L / ncol), y0 + (k // ncol) * pitch
+
+
+def still_falling(sim: Simulation) -> bool:
+    """True while the mobile grains' mean speed normal to the slope exceeds their mean
+    downhill speed (simulation frame): a rain that has not landed, not a flow."""
+    mob = sim.fixed == 0
+    if not mob.any():
+        return False
+    return abs(float(np.mean(sim.vy[mob]))) > abs(float(np.mean(sim.vx[mob])))
+
+
+def raise_if_falling(sim: Simulation, err: SimulationError):
+    """Raise ``err`` again, with what to change (module docstring), if the grains still
+    fall (:func:`still_falling`); return otherwise."""
+    if still_falling(sim):
+        raise SimulationError(
+            f"{err} -- at t {sim.time:.2f}, while the rain still falls (mean normal speed above "
+            "the mean downhill speed): its impacts compress the deposit beyond the engine's "
+            "limit at this stiffness; a layer this thick needs a stiffer contact (kn) or a "
+            "gentler deposition than the rain", code=err.code) from err
+
+
+def landed_or_raise(sim: Simulation, err: SimulationError, info: dict) -> str:
+    """:func:`.settle.runaway` for a layer that has landed; for one still falling, the
+    failure raised again with what to change (:func:`raise_if_falling`)."""
+    raise_if_falling(sim, err)
+    return runaway(sim, err, info)
 
 
 def rained(cfg: PrepareConfig, rng, alpha: float) -> Simulation:
@@ -52,7 +85,7 @@ def prepare_rl(cfg: PrepareConfig, rng, ckpt=None):
                 ckpt.save_sim("rl_natural", sim, {**info, "flow_watch": winfo}, {"x0": x0, **warr})
         outcome = settle(sim, cfg, cfg.max_time, "RL", info, own_first=False, watch=watch)
     except SimulationError as err:
-        outcome = runaway(sim, err, info)
+        outcome = landed_or_raise(sim, err, info)
     info["t_settle"] = sim.time
     info["mean_travel_L"] = mean_travel(sim, x0) / sim.L
     layer_vars = {}
