@@ -177,3 +177,7 @@ scales:
         av_zero_velocities: {n_grains: 900, aspect: 0.1667, av_arrest: zero_velocities,
                              preps: [AV]}
         gg_own: {n_grains: 900, aspect: 0.1667, gg_dynamics: own, preps: [GG]}
+        # GG with the full reference scheme (the whole layer relaxed after every drop) at h ~ 8,
+        # where it costs ~6x the local scheme (~N^2): the local scheme's share of GG's alpha_c
+        gg_full_h8: {n_grains: 400, aspect: 0.1667, gg_scheme: full, preps: [GG],
+                     alphas: {GG: [22, 28]}}
