@@ -144,6 +144,13 @@ scales:
                   alphas: {GG: [20, 24], RL: [13, 16], AV: [13, 16]}}
         h24_L2h: {n_grains: 1200, aspect: 0.5, av_flow_alpha: 18,
                   alphas: {GG: [21, 25], RL: [14, 17], AV: [14, 17]}}
+        # RL and AV at h ~ 48: the paper's single rain cannot land at kn = 1e3 (its impacts
+        # overlap the lowest rows beyond half a radius); rained in 3 slices of ~16 <d> it does.
+        # h24_L2h_s2 (2 slices of ~12 <d> at h ~ 24) measures what the slices change
+        h48_L2h_s3: {n_grains: 4800, aspect: 0.5, av_flow_alpha: 18, rl_slices: 3,
+                     preps: [RL, AV], alphas: {RL: [13, 16], AV: [13, 16]}}
+        h24_L2h_s2: {n_grains: 1200, aspect: 0.5, av_flow_alpha: 18, rl_slices: 2,
+                     preps: [RL, AV], alphas: {RL: [14, 17], AV: [14, 17]}}
         # sensitivity (item 4), each one option changed from h12 (N = 900, h ~ 12); the time
         # step follows the contact time (dt_over_tc fixed), so kn 1e5 costs 10x kn 1e3
         kn1e4: {n_grains: 900, aspect: 0.1667, kn: 10000}

@@ -1,4 +1,6 @@
 """Preparation protocols on small systems (issue 4)."""
+import dataclasses
+
 import numpy as np
 import pytest
 
@@ -249,6 +251,26 @@ def test_a_rain_that_cannot_land_is_raised_not_called_a_runaway_flow(prep):
                         av_flow_alpha=20.0, max_time=60.0)
     with pytest.raises(SimulationError, match="while the rain still falls"):
         prepare_layer(cfg)
+
+
+def test_a_rain_in_slices_lands_where_the_single_rain_cannot():
+    """rl_slices: at kn = 300 <m> g/<d> a 1600-grain rain (h ~ 16) overlaps grains beyond half a
+    radius when it lands at once; cut into 4 slices, each added rl_y0 above the deposit, it
+    lands and the layer holds. The slices keep the grains, their sizes and indices."""
+    from incline.dem.engine import SimulationError
+    cfg = PrepareConfig(prep="RL", alpha=0.0, n_grains=1600, seed=1, kn=300.0, max_time=200.0)
+    with pytest.raises(SimulationError, match="while the rain still falls"):
+        prepare_layer(cfg)
+    sliced = prepare_layer(dataclasses.replace(cfg, rl_slices=4))
+    assert sliced.attrs["outcome"] == "static"
+    one = prepare_layer(PrepareConfig(prep="RL", alpha=0.0, n_grains=200, seed=3))
+    two = prepare_layer(PrepareConfig(prep="RL", alpha=0.0, n_grains=200, seed=3, rl_slices=2))
+    np.testing.assert_array_equal(one["radius"].values, two["radius"].values)
+    np.testing.assert_array_equal(one["fixed"].values, two["fixed"].values)
+    assert one.attrs["outcome"] == two.attrs["outcome"] == "static"
+    # the second slice starts above the first one's deposit: its grains fall less far, so
+    # the two layers differ (not the same run relabelled)
+    assert not np.array_equal(one["y"].values, two["y"].values)
 
 
 def test_a_falling_layer_is_no_runaway_flow():

@@ -156,6 +156,10 @@ _TABLE = [
     _p("max_time", float, 1000.0, "time limit of a preparation, sqrt(<d>/g)", **_POS),
     _p("rl_pitch", float, 1.25, "RL: lattice pitch of the rain, <d> (> d_max)", **_POS),
     _p("rl_y0", float, 1.5, "RL: height of the rain's lowest row above the substrate, <d>", **_NONNEG),
+    _p("rl_slices", int, 1, "RL and AV's start: the rain in this many successive slices of rows, "
+       "each added rl_y0 above the deposit (1: the paper's single rain)", lo=1),
+    _p("rl_slice_time", float, 20.0, "RL: time each slice of the rain falls before the next is "
+       "added, sqrt(<d>/g)", **_POS),
     _p("av_flow_alpha", float, 20.0, "AV: tilt of the flow, degrees", lo=0.0, hi=60.0,
        lo_open=True, hi_open=True),
     _p("av_steady_window", float, 20.0, "AV: window of the steady-flow test, sqrt(<d>/g)", **_POS),

@@ -8,6 +8,7 @@ slope above their mean downhill speed) is raised again with what to change; it i
 taken for a runaway flow (:func:`.settle.runaway`). It is what a thick layer meets at the
 default stiffness: at h ~ 48 <d> (N = 4800, aspect 1/2) and kn = 1e3 <m> g/<d> the rows that
 land around t ~ 7-9 compress the bottom rows beyond half a radius (docs/alpha_c.md).
+``rl_slices`` (:func:`rained`) rains such a layer in successive slices instead.
 """
 from __future__ import annotations
 
@@ -56,12 +57,41 @@ def landed_or_raise(sim: Simulation, err: SimulationError, info: dict) -> str:
 
 
 def rained(cfg: PrepareConfig, rng, alpha: float) -> Simulation:
-    """Substrate and grains at rest on the lattice at tilt alpha (RL's start, also AV's)."""
+    """Substrate and grains at rest on the lattice at tilt alpha (RL's start, also AV's).
+    With ``rl_slices`` K > 1 (a gentler deposition for thick layers, off by default) the
+    lattice's rows are cut into K slices of about equal size, bottom first: the first slice
+    alone falls for ``rl_slice_time``, then the next is added at rest, its lowest row
+    ``rl_y0`` above the highest grain, and so on; the Simulation returned holds the last
+    slice at rest in the air, as K = 1 holds the whole lattice. The grains keep the indices
+    and sizes of K = 1 (the same random numbers)."""
     L, (xs, ys, rs, ms), d = substrate_and_sizes(cfg, rng)
-    x, y = lattice(cfg.n_grains, L, cfg.rl_pitch, float(np.max(ys + rs)) + cfg.rl_y0)
-    return Simulation(np.r_[xs, x], np.r_[ys, y], np.r_[rs, d / 2],
-                      np.r_[ms, grain_masses(cfg, d)],
-                      np.r_[np.ones(len(xs)), np.zeros(cfg.n_grains)], L, cfg.model(), alpha)
+    base_top = float(np.max(ys + rs))
+    x, y = lattice(cfg.n_grains, L, cfg.rl_pitch, base_top + cfg.rl_y0)
+    m = grain_masses(cfg, d)
+    k_slices = min(cfg.rl_slices, cfg.n_grains)
+    if k_slices <= 1:
+        return Simulation(np.r_[xs, x], np.r_[ys, y], np.r_[rs, d / 2], np.r_[ms, m],
+                          np.r_[np.ones(len(xs)), np.zeros(cfg.n_grains)], L, cfg.model(), alpha)
+    ncol = max(1, int(L / cfg.rl_pitch))
+    rows = -(-cfg.n_grains // ncol)
+    cut = [min(cfg.n_grains, ncol * round(rows * k / k_slices)) for k in range(k_slices + 1)]
+    a, b = cut[0], cut[1]
+    sim = Simulation(np.r_[xs, x[a:b]], np.r_[ys, y[a:b]], np.r_[rs, d[a:b] / 2],
+                     np.r_[ms, m[a:b]], np.r_[np.ones(len(xs)), np.zeros(b - a)], L,
+                     cfg.model(), alpha)
+    for a, b in zip(cut[1:-1], cut[2:]):
+        if b <= a:
+            continue
+        try:
+            sim.run(max(1, int(round(cfg.rl_slice_time / sim.dt))))
+        except SimulationError as err:
+            raise_if_falling(sim, err)
+            raise
+        mob = sim.fixed == 0
+        top = float(np.max(sim.y[mob] + sim.radius[mob]))
+        lift = top + cfg.rl_y0 - float(np.min(y[a:b]))
+        sim = sim.with_grains(x[a:b], y[a:b] + lift, d[a:b] / 2, m[a:b])
+    return sim
 
 
 def prepare_rl(cfg: PrepareConfig, rng, ckpt=None):

@@ -49,6 +49,8 @@ class PrepareConfig:
     max_time: float = 1000.0
     rl_pitch: float = 1.25
     rl_y0: float = 1.5
+    rl_slices: int = 1
+    rl_slice_time: float = 20.0
     av_flow_alpha: float = 20.0
     av_steady_window: float = 20.0
     av_steady_tol: float = 0.05
