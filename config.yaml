@@ -144,13 +144,17 @@ scales:
                   alphas: {GG: [20, 24], RL: [13, 16], AV: [13, 16]}}
         h24_L2h: {n_grains: 1200, aspect: 0.5, av_flow_alpha: 18,
                   alphas: {GG: [21, 25], RL: [14, 17], AV: [14, 17]}}
-        # RL and AV at h ~ 48: the paper's single rain cannot land at kn = 1e3 (its impacts
-        # overlap the lowest rows beyond half a radius); rained in 3 slices of ~16 <d> it does.
-        # h24_L2h_s2 (2 slices of ~12 <d> at h ~ 24) measures what the slices change
-        h48_L2h_s3: {n_grains: 4800, aspect: 0.5, av_flow_alpha: 18, rl_slices: 3,
-                     preps: [RL, AV], alphas: {RL: [13, 16], AV: [13, 16]}}
+        # RL at h ~ 48: the paper's single rain cannot land at kn = 1e3 (its impacts overlap
+        # the lowest rows beyond half a radius); rained in 6 slices of ~8 <d> it does (3 slices
+        # land at 13 deg but not always on a flowing deposit at 16; AV's flow stage at 18 deg
+        # fails with 3 or 6, docs/alpha_c.md). h24_L2h_s2 and h24_L2h_s3 (slices of ~12 and
+        # ~8 <d> at h ~ 24) measure what the slices change
+        h48_L2h_s6: {n_grains: 4800, aspect: 0.5, rl_slices: 6, preps: [RL],
+                     alphas: {RL: [13, 16]}}
         h24_L2h_s2: {n_grains: 1200, aspect: 0.5, av_flow_alpha: 18, rl_slices: 2,
                      preps: [RL, AV], alphas: {RL: [14, 17], AV: [14, 17]}}
+        h24_L2h_s3: {n_grains: 1200, aspect: 0.5, rl_slices: 3, preps: [RL],
+                     alphas: {RL: [14, 17]}}
         # sensitivity (item 4), each one option changed from h12 (N = 900, h ~ 12); the time
         # step follows the contact time (dt_over_tc fixed), so kn 1e5 costs 10x kn 1e3
         kn1e4: {n_grains: 900, aspect: 0.1667, kn: 10000}
