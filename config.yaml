@@ -192,3 +192,5 @@ scales:
         # where it costs ~6x the local scheme (~N^2): the local scheme's share of GG's alpha_c
         gg_full_h8: {n_grains: 400, aspect: 0.1667, gg_scheme: full, preps: [GG],
                      alphas: {GG: [22, 28]}}
+        gg_full_h12: {n_grains: 900, aspect: 0.1667, gg_scheme: full, preps: [GG],
+                      alphas: {GG: [20, 26]}}
