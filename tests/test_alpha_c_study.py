@@ -17,7 +17,7 @@ from incline import cli
 from incline.alpha_c_study import resolve
 from incline.alpha_c_study.collect import scan_from_layers, scans_of, study_dataset
 from incline.datasets import DatasetError, check, read
-from incline.figures.alpha_c_study import figure, groups
+from incline.figures.alpha_c_study import figure, groups, hollow_thickness
 from incline.io import read_netcdf, write_netcdf
 from incline.prepare.alpha_c import scan_round
 
@@ -425,3 +425,26 @@ def test_tiny_study_runs_end_to_end(tmp_path):
     again = snakemake(wf, "-n", "--cores", "2", "--config", "scale=alpha_c", TINY, "--",
                       "alpha_c_study")
     assert "Nothing to be done" in again.stdout + again.stderr
+
+
+def test_an_option_a_preparation_never_reads_is_no_change_for_it():
+    """h24 differs from h12 in N and in AV's flow angle: a thickness variant for RL and GG
+    (which never read av_* options), not for AV. A variant that also cuts RL's rain into
+    slices is drawn hollow against h for RL and AV (which start from the rain), and for GG
+    (which never rains) is a plain thickness variant."""
+    scans = []
+    for prep in ("GG", "RL", "AV"):
+        scans += [synthetic_scan({15: 1.0, 17: 0.0}, variant="h12", prep=prep, av_flow_alpha=20.0,
+                                 rl_slices=1),
+                  synthetic_scan({14: 1.0, 16: 0.0}, variant="h24", prep=prep, n_grains=3600,
+                                 av_flow_alpha=18.0, rl_slices=1),
+                  synthetic_scan({13: 1.0, 15: 0.0}, variant="s", prep=prep, n_grains=3600,
+                                 av_flow_alpha=20.0, rl_slices=2)]
+    ds = study_dataset(scans, reference="h12")
+    assert groups(ds, "RL")[1] == ["h12", "h24"] and groups(ds, "GG")[1] == ["h12", "h24", "s"]
+    assert groups(ds, "AV")[1] == ["h12"] and groups(ds)[1] == ["h12"]
+    assert hollow_thickness(ds, "RL") == ["s"] and hollow_thickness(ds, "AV") == ["s"]
+    assert hollow_thickness(ds, "GG") == []
+    ax = figure(ds).axes[0]
+    labels = ax.get_legend_handles_labels()[1]
+    assert "RL, rain in slices" in labels and "GG, rain in slices" not in labels

@@ -5,10 +5,14 @@ Top row: alpha_c (degrees) per preparation, the bars spanning the transition (fr
 angle where every seed was static to the first where none was); bottom row: phi_bulk of the
 static layers at the scans' lowest angles, bars one standard error. First column: against the
 measured thickness h (<d>) for the *thickness* variants, those with the reference's options
-(only N and aspect differ); one further column per option that a variant alone changes from
-the reference (kn, restitution, kt/kn, base spacing, ...; a choice such as the AV arrest
-mode on a categorical axis), the reference drawn at its own value. Variants that change
-several options at once are in the dataset, not in the figure.
+(only N and aspect differ), and, as open markers, those whose rain is also cut into slices
+(``rl_slices``, which a thick RL layer needs: docs/alpha_c.md); one further column per
+option that a variant alone changes from the reference (kn, restitution, kt/kn, base spacing,
+...; a choice such as the AV arrest mode on a categorical axis), the reference drawn at its
+own value. Per preparation, an option that preparation never reads is not counted as a
+change (``av_*`` options for RL and GG, ``gg_*`` for RL and AV, ``rl_*`` for GG: AV starts
+from the rain). Variants that change several options at once are in the dataset, not in the
+figure.
 """
 from __future__ import annotations
 
@@ -26,24 +30,55 @@ LABELS = {"kn": "kn (<m> g / <d>)", "restitution": "restitution e",
 MAX_COLUMNS = 5
 
 
-def groups(ds):
-    """(reference, thickness variants, {option: variants changing only it}) of ``ds``."""
+#: per option prefix, the preparations that read it (any other option: all of them)
+READ_BY = {"av_": ("AV",), "gg_": ("GG",), "rl_": ("RL", "AV")}
+#: options a variant may change besides N and aspect and still be drawn against h (hollow)
+THICKNESS_ALSO = ("rl_slices",)
+
+
+def _read_by(option, prep):
+    """Whether preparation ``prep`` reads ``option`` (READ_BY; None: every preparation)."""
+    for prefix, preps in READ_BY.items():
+        if option.startswith(prefix):
+            return prep is None or prep in preps
+    return True
+
+
+def _diffs(ds, prep):
+    """(reference, [(variant, options it changes that prep reads, same N and aspect)])."""
     variants = [str(v) for v in ds.variant.values]
     ref = str(ds.attrs.get("reference") or "") or variants[0]
-    varied = str(ds.attrs.get("varied", "")).split()
+    varied = [k for k in str(ds.attrs.get("varied", "")).split() if _read_by(k, prep)]
 
     def opt(k, v):
         return ds[f"option_{k}"].sel(variant=v).values.item()
 
-    thick, sens = [], {}
+    out = []
     for v in variants:
         diff = [k for k in varied if str(opt(k, v)) != str(opt(k, ref))]
         same_size = all(ds[k].sel(variant=v).item() == ds[k].sel(variant=ref).item() for k in SIZE)
+        out.append((v, diff, same_size))
+    return ref, out
+
+
+def groups(ds, prep=None):
+    """(reference, thickness variants, {option: variants changing only it}) of ``ds``, for
+    preparation ``prep`` (its unread options ignored, module docstring) or for all (None)."""
+    ref, diffs = _diffs(ds, prep)
+    thick, sens = [], {}
+    for v, diff, same_size in diffs:
         if not diff:
             thick.append(v)
         elif len(diff) == 1 and same_size:
             sens.setdefault(diff[0], [ref]).append(v)
     return ref, thick, sens
+
+
+def hollow_thickness(ds, prep=None):
+    """The variants drawn hollow against h for ``prep``: they change, besides N and aspect,
+    only options of THICKNESS_ALSO."""
+    return [v for v, diff, _ in _diffs(ds, prep)[1]
+            if diff and set(diff) <= set(THICKNESS_ALSO)]
 
 
 def _categories(values):
@@ -55,7 +90,7 @@ def _categories(values):
         return list(dict.fromkeys(str(v) for v in values))
 
 
-def _points(ax, ds, variants, x_of, y, err, prep, label):
+def _points(ax, ds, variants, x_of, y, err, prep, label, hollow=False):
     xs, ys, lo, hi = [], [], [], []
     for v in variants:
         r = ds.sel(variant=v, prep=prep)
@@ -76,12 +111,21 @@ def _points(ax, ds, variants, x_of, y, err, prep, label):
         order = np.argsort(xs)
         ax.errorbar(np.array(xs)[order], np.array(ys)[order],
                     yerr=[np.array(lo)[order], np.array(hi)[order]], color=color(prep),
-                    marker=marker(prep), ms=4, lw=1, capsize=2, label=label)
+                    marker=marker(prep), ms=4, lw=1, capsize=2, label=label,
+                    **({"mfc": "none", "ls": "none"} if hollow else {}))
 
 
 def figure(ds):
     """The figure (module docstring) as a matplotlib Figure."""
-    ref, thick, sens = groups(ds)
+    preps = [str(p) for p in ds.prep.values]
+    ref = groups(ds)[0]
+    per = {p: groups(ds, p) for p in preps}
+    hollow = {p: hollow_thickness(ds, p) for p in preps}
+    sens = {}
+    for p in preps:
+        for key, vs in per[p][2].items():
+            sens.setdefault(key, [])
+            sens[key] += [v for v in vs if v not in sens[key]]
     cols = ["h"] + sorted(sens)
     nc = min(len(cols), MAX_COLUMNS)          # columns per block of two rows (alpha_c, phi)
     nb = -(-len(cols) // nc)
@@ -93,10 +137,9 @@ def figure(ds):
     # axes[r, c]: row r (0 alpha_c, 1 phi) of column c, whichever block it is in
     axes = np.array([[grid[1][2 * (c // nc) + r, c % nc] for c in range(len(cols))]
                      for r in (0, 1)])
-    preps = [str(p) for p in ds.prep.values]
     for c, key in enumerate(cols):
         if key == "h":
-            variants = thick
+            variants = None
             x_of = {p: (lambda v, p=p: float(ds["h"].sel(variant=v, prep=p))) for p in preps}
             xlabel = "h (<d>)"
         else:
@@ -113,11 +156,17 @@ def figure(ds):
                     axes[r, c].set_xlim(-0.5, len(cats) - 0.5)
             xlabel = LABELS.get(key, key)
         for p in preps:
-            _points(axes[0, c], ds, variants, x_of[p], "alpha_c", "transition", p, p)
-            _points(axes[1, c], ds, variants, x_of[p], "phi", "phi_se", p, p)
+            mine = per[p][1] if key == "h" else per[p][2].get(key, [])
+            _points(axes[0, c], ds, mine, x_of[p], "alpha_c", "transition", p, p)
+            _points(axes[1, c], ds, mine, x_of[p], "phi", "phi_se", p, p)
+            if key == "h" and hollow[p]:
+                _points(axes[0, c], ds, hollow[p], x_of[p], "alpha_c", "transition", p,
+                        f"{p}, rain in slices", hollow=True)
+                _points(axes[1, c], ds, hollow[p], x_of[p], "phi", "phi_se", p,
+                        f"{p}, rain in slices", hollow=True)
         for r in (0, 1):
             axes[r, c].set_xlabel(xlabel)
-            xs = [x_of[preps[0]](v) for v in variants]
+            xs = [x_of[preps[0]](v) for v in (variants or [])]
             xs = [x for x in xs if np.isfinite(x)]
             # a log axis for a wide positive range (kn); linear where a value is 0 (an option
             # off in the reference, as rolling_friction), which a log axis cannot show
