@@ -146,7 +146,7 @@ scales:
                   alphas: {GG: [21, 25], RL: [14, 17], AV: [14, 17]}}
         # RL at h ~ 48: the paper's single rain cannot land at kn = 1e3 (its impacts overlap
         # the lowest rows beyond half a radius); rained in 6 slices of ~8 <d> it does (3 slices
-        # land at 13 deg but not always on a flowing deposit at 16; AV's flow stage at 18 deg
+        # land at 13 deg but not always on a flowing deposit at 16; AV's flow stage at 16.5-18 deg
         # fails with 3 or 6, docs/alpha_c.md). h24_L2h_s2 and h24_L2h_s3 (slices of ~12 and
         # ~8 <d> at h ~ 24) measure what the slices change
         h48_L2h_s6: {n_grains: 4800, aspect: 0.5, rl_slices: 6, preps: [RL],
