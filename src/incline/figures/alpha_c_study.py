@@ -139,7 +139,7 @@ def figure(ds):
                      for r in (0, 1)])
     for c, key in enumerate(cols):
         if key == "h":
-            variants = None
+            variants = []
             x_of = {p: (lambda v, p=p: float(ds["h"].sel(variant=v, prep=p))) for p in preps}
             xlabel = "h (<d>)"
         else:
@@ -166,7 +166,7 @@ def figure(ds):
                         f"{p}, rain in slices", hollow=True)
         for r in (0, 1):
             axes[r, c].set_xlabel(xlabel)
-            xs = [x_of[preps[0]](v) for v in (variants or [])]
+            xs = [x_of[preps[0]](v) for v in variants]
             xs = [x for x in xs if np.isfinite(x)]
             # a log axis for a wide positive range (kn); linear where a value is 0 (an option
             # off in the reference, as rolling_friction), which a log axis cannot show

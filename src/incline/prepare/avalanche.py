@@ -32,7 +32,7 @@ import numpy as np
 
 from ..dem.engine import Simulation, SimulationError
 from ..dem.state import simulation_from_state, state_dataset
-from .rain import raise_if_falling, rained
+from .rain import rained, run_rain
 from .flowing import FlowWatch
 from .settings import PrepareConfig
 from .settle import mean_travel, own_dynamics, runaway, settle
@@ -80,11 +80,7 @@ def av_flow(cfg: PrepareConfig, rng, on_chunk=None):
     ke_t, ke = [], []
     steady = np.nan
     while True:
-        try:
-            sim.run(2000 - sim.step % 2000)
-        except SimulationError as err:
-            raise_if_falling(sim, err)
-            raise
+        run_rain(sim, 2000 - sim.step % 2000)
         travel = mean_travel(sim, x0) / L
         ke_t.append(sim.time)
         ke.append(sim.kinetic_energy() / cfg.n_grains)

@@ -49,6 +49,16 @@ def raise_if_falling(sim: Simulation, err: SimulationError):
             "gentler deposition than the rain", code=err.code) from err
 
 
+def run_rain(sim: Simulation, steps: int):
+    """``sim.run(steps)``, a failure while the grains still fall raised with what to change
+    (:func:`raise_if_falling`), any other as it came."""
+    try:
+        sim.run(steps)
+    except SimulationError as err:
+        raise_if_falling(sim, err)
+        raise
+
+
 def landed_or_raise(sim: Simulation, err: SimulationError, info: dict) -> str:
     """:func:`.settle.runaway` for a layer that has landed; for one still falling, the
     failure raised again with what to change (:func:`raise_if_falling`)."""
@@ -82,11 +92,7 @@ def rained(cfg: PrepareConfig, rng, alpha: float) -> Simulation:
     for a, b in zip(cut[1:-1], cut[2:]):
         if b <= a:
             continue
-        try:
-            sim.run(max(1, int(round(cfg.rl_slice_time / sim.dt))))
-        except SimulationError as err:
-            raise_if_falling(sim, err)
-            raise
+        run_rain(sim, max(1, int(round(cfg.rl_slice_time / sim.dt))))
         mob = sim.fixed == 0
         top = float(np.max(sim.y[mob] + sim.radius[mob]))
         lift = top + cfg.rl_y0 - float(np.min(y[a:b]))
