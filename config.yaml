@@ -187,6 +187,13 @@ scales:
         av_until_static: {n_grains: 900, aspect: 0.1667, av_arrest: until_static, preps: [AV]}
         av_zero_velocities: {n_grains: 900, aspect: 0.1667, av_arrest: zero_velocities,
                              preps: [AV]}
+        # today's arrest (damp_release) damped 10 times longer (av_quench_time 100) or 10 times
+        # harder (av_quench_gamma 20 against gamma_relax 2); until_static with 3 times the time
+        # for its damped creep to jam (max_time 3000 against the study's 1000)
+        av_quench_t100: {n_grains: 900, aspect: 0.1667, av_quench_time: 100, preps: [AV]}
+        av_quench_g20: {n_grains: 900, aspect: 0.1667, av_quench_gamma: 20, preps: [AV]}
+        av_until_static_t3000: {n_grains: 900, aspect: 0.1667, av_arrest: until_static,
+                                max_time: 3000, preps: [AV]}
         gg_own: {n_grains: 900, aspect: 0.1667, gg_dynamics: own, preps: [GG]}
         # GG with the full reference scheme (the whole layer relaxed after every drop) at h ~ 8,
         # where it costs ~6x the local scheme (~N^2): the local scheme's share of GG's alpha_c

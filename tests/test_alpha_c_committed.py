@@ -49,7 +49,9 @@ def test_docs_hold_the_table_the_committed_dataset_gives():
     text = (REPO / "docs" / "alpha_c.md").read_text()
     lines = [x for x in r.stdout.splitlines() if x.startswith(("| ", "- "))]
     ds = read(STUDY, "AlphaCStudy")
-    assert len(lines) == 1 + 2 * len(_scans(ds))
+    trends = [x for x in lines if x.startswith("- trend ")]
+    assert len(lines) == 1 + 2 * len(_scans(ds)) + len(trends)
+    assert any(x.startswith("- trend RL ") for x in trends)   # RL at h ~ 8, 12, 24, 48
     missing = [x for x in lines if x not in text]
     assert not missing, missing
 

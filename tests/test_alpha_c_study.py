@@ -16,6 +16,8 @@ import pytest
 from incline import cli
 from incline.alpha_c_study import resolve
 from incline.alpha_c_study.collect import scan_from_layers, scans_of, study_dataset
+from incline.alpha_c_study.table import markdown
+from incline.alpha_c_study.trend import log_curve, plateau_curve, thickness_trend
 from incline.datasets import DatasetError, check, read
 from incline.figures.alpha_c_study import figure, groups, hollow_thickness
 from incline.io import read_netcdf, write_netcdf
@@ -448,3 +450,45 @@ def test_an_option_a_preparation_never_reads_is_no_change_for_it():
     ax = figure(ds).axes[0]
     labels = ax.get_legend_handles_labels()[1]
     assert "RL, rain in slices" in labels and "GG, rain in slices" not in labels
+
+
+def _thickness_study(alpha_of_h, hs=(8.0, 12.0, 24.0, 48.0)):
+    """A study whose RL thickness variants have alpha_c = alpha_of_h(h) exactly at h (their
+    scans' alpha_c and h overwritten), with a one-option variant beside them."""
+    scans = [synthetic_scan({14: 1.0, 19: 0.0}, variant=f"h{int(h)}", n_grains=int(1.03 * h * h * 6))
+             for h in hs]
+    scans.append(synthetic_scan({14: 1.0, 19: 0.0}, variant="e09", n_grains=int(1.03 * 144 * 6),
+                                restitution=0.9))
+    ds = study_dataset(scans, reference="h12")
+    for h in hs:
+        ds["h"].loc[{"variant": f"h{int(h)}", "prep": "RL"}] = h
+        ds["alpha_c"].loc[{"variant": f"h{int(h)}", "prep": "RL"}] = alpha_of_h(h)
+    ds["alpha_c"].loc[{"variant": "e09", "prep": "RL"}] = 18.5   # not a thickness variant
+    return ds
+
+
+def test_the_thickness_trend_recovers_the_plateau_form():
+    """alpha_c(h) made by tan alpha_c = tan 14 deg + 0.6 / h: the plateau fit gives 14 deg and
+    0.6 <d> back with no residual, the logarithmic fit does not; the one-option variant is
+    left out, and the table and the figure carry the trend."""
+    ds = _thickness_study(lambda h: float(plateau_curve(14.0, 0.6, h)))
+    t = thickness_trend(ds, "RL")
+    assert t["variants"] == ["h8", "h12", "h24", "h48"]
+    assert t["alpha_inf"] == pytest.approx(14.0, abs=1e-9) and t["c"] == pytest.approx(0.6, abs=1e-9)
+    assert t["plateau_max"] < 1e-9 and t["log_max"] > 0.05
+    assert "- trend RL (h: alpha_c) 8.0: " in markdown(ds)
+    labels = figure(ds).axes[0].get_legend_handles_labels()[1]
+    assert any(lab.startswith("RL: tan alpha_inf + c/h, alpha_inf 14.0") for lab in labels)
+
+
+def test_the_thickness_trend_recovers_the_logarithmic_form():
+    """alpha_c(h) made by tan alpha_c = 0.5 - 0.06 ln h: the logarithmic fit gives it back
+    (its fall per doubling of h is the curve's own), the plateau fit leaves residuals; with
+    two thicknesses there is no trend."""
+    ds = _thickness_study(lambda h: float(log_curve(0.5, 0.06, h)))
+    t = thickness_trend(ds, "RL")
+    assert t["a"] == pytest.approx(0.5, abs=1e-9) and t["b"] == pytest.approx(0.06, abs=1e-9)
+    mid = math.sqrt(8.0 * 48.0)
+    assert t["per_doubling"] == pytest.approx(float(log_curve(0.5, 0.06, mid) - log_curve(0.5, 0.06, 2 * mid)))
+    assert t["log_max"] < 1e-9 and t["plateau_max"] > 0.05
+    assert thickness_trend(_thickness_study(lambda h: 16.0, hs=(8.0, 12.0)), "RL") is None

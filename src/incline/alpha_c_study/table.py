@@ -5,6 +5,9 @@ from __future__ import annotations
 
 import math
 
+from .trend import line as trend_line
+from .trend import thickness_trend
+
 HEADER = ("| variant | prep | N | h (<d>) | seeds | resolution | alpha_c (deg) | transition: all "
           "static - none static (width) | phi_bulk (lowest 2 angles) | status, rounds | layers |")
 
@@ -46,10 +49,16 @@ def counts(ds, variant: str, prep: str) -> str:
 
 
 def markdown(ds) -> str:
-    """The table (header and one row per scan) and the static counts, as docs/alpha_c.md
-    holds them."""
+    """The table (header and one row per scan), the static counts and, per preparation with
+    at least 3 thicknesses, its alpha_c(h) trend (:mod:`.trend`), as docs/alpha_c.md holds
+    them."""
     lines = [HEADER, "|" + "---|" * HEADER.count(" | ") + "---|"]
     lines += [row(ds, v, p) for v, p in scans(ds)]
     lines += ["", "Static counts per angle (of the seeds):", ""]
     lines += [counts(ds, v, p) for v, p in scans(ds)]
+    found = [t for t in (thickness_trend(ds, str(p)) for p in ds.prep.values) if t is not None]
+    if found:
+        lines += ["", "alpha_c(h) against the stopping angle's forms (src/incline/alpha_c_study/"
+                  "trend.py):", ""]
+        lines += [trend_line(t) for t in found]
     return "\n".join(lines) + "\n"

@@ -6,7 +6,9 @@ angle where every seed was static to the first where none was); bottom row: phi_
 static layers at the scans' lowest angles, bars one standard error. First column: against the
 measured thickness h (<d>) for the *thickness* variants, those with the reference's options
 (only N and aspect differ), and, as open markers, those whose rain is also cut into slices
-(``rl_slices``, which a thick RL layer needs: docs/alpha_c.md); one further column per
+(``rl_slices``, which a thick RL layer needs: docs/alpha_c.md), with the plateau form of
+the stopping angle fitted to them dashed (:mod:`incline.alpha_c_study.trend`, where a
+preparation has 3 thicknesses or more); one further column per
 option that a variant alone changes from the reference (kn, restitution, kt/kn, base spacing,
 ...; a choice such as the AV arrest mode on a categorical axis), the reference drawn at its
 own value. Per preparation, an option that preparation never reads is not counted as a
@@ -18,9 +20,10 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..alpha_c_study.trend import plateau_curve, thickness_trend
+from ..alpha_c_study.variants import groups, hollow_thickness
 from ._common import color, marker, plt
 
-SIZE = ("n_grains", "aspect")
 LABELS = {"kn": "kn (<m> g / <d>)", "restitution": "restitution e",
           "kt_over_kn": "kt / kn", "base_spacing": "base spacing (<d>)",
           "base_d_scale": "base disc diameter / grain's", "mu": "friction mu"}
@@ -28,57 +31,6 @@ LABELS = {"kn": "kn (<m> g / <d>)", "restitution": "restitution e",
 
 #: columns per block: a study varying more options wraps onto further pairs of rows
 MAX_COLUMNS = 5
-
-
-#: per option prefix, the preparations that read it (any other option: all of them)
-READ_BY = {"av_": ("AV",), "gg_": ("GG",), "rl_": ("RL", "AV")}
-#: options a variant may change besides N and aspect and still be drawn against h (hollow)
-THICKNESS_ALSO = ("rl_slices",)
-
-
-def _read_by(option, prep):
-    """Whether preparation ``prep`` reads ``option`` (READ_BY; None: every preparation)."""
-    for prefix, preps in READ_BY.items():
-        if option.startswith(prefix):
-            return prep is None or prep in preps
-    return True
-
-
-def _diffs(ds, prep):
-    """(reference, [(variant, options it changes that prep reads, same N and aspect)])."""
-    variants = [str(v) for v in ds.variant.values]
-    ref = str(ds.attrs.get("reference") or "") or variants[0]
-    varied = [k for k in str(ds.attrs.get("varied", "")).split() if _read_by(k, prep)]
-
-    def opt(k, v):
-        return ds[f"option_{k}"].sel(variant=v).values.item()
-
-    out = []
-    for v in variants:
-        diff = [k for k in varied if str(opt(k, v)) != str(opt(k, ref))]
-        same_size = all(ds[k].sel(variant=v).item() == ds[k].sel(variant=ref).item() for k in SIZE)
-        out.append((v, diff, same_size))
-    return ref, out
-
-
-def groups(ds, prep=None):
-    """(reference, thickness variants, {option: variants changing only it}) of ``ds``, for
-    preparation ``prep`` (its unread options ignored, module docstring) or for all (None)."""
-    ref, diffs = _diffs(ds, prep)
-    thick, sens = [], {}
-    for v, diff, same_size in diffs:
-        if not diff:
-            thick.append(v)
-        elif len(diff) == 1 and same_size:
-            sens.setdefault(diff[0], [ref]).append(v)
-    return ref, thick, sens
-
-
-def hollow_thickness(ds, prep=None):
-    """The variants drawn hollow against h for ``prep``: they change, besides N and aspect,
-    only options of THICKNESS_ALSO."""
-    return [v for v, diff, _ in _diffs(ds, prep)[1]
-            if diff and set(diff) <= set(THICKNESS_ALSO)]
 
 
 def _categories(values):
@@ -159,6 +111,12 @@ def figure(ds):
             mine = per[p][1] if key == "h" else per[p][2].get(key, [])
             _points(axes[0, c], ds, mine, x_of[p], "alpha_c", "transition", p, p)
             _points(axes[1, c], ds, mine, x_of[p], "phi", "phi_se", p, p)
+            trend = thickness_trend(ds, p) if key == "h" else None
+            if trend is not None:   # the plateau form of theta_stop(h), dashed (docs/alpha_c.md)
+                hs = np.geomspace(trend["h"][0], trend["h"][-1], 50)
+                axes[0, c].plot(hs, plateau_curve(trend["alpha_inf"], trend["c"], hs), ls="--",
+                                lw=0.8, color=color(p),
+                                label=f"{p}: tan alpha_inf + c/h, alpha_inf {trend['alpha_inf']:.1f}")
             if key == "h" and hollow[p]:
                 _points(axes[0, c], ds, hollow[p], x_of[p], "alpha_c", "transition", p,
                         f"{p}, rain in slices", hollow=True)
@@ -182,6 +140,6 @@ def figure(ds):
         for h, lab in zip(*ax.get_legend_handles_labels()):
             handles.setdefault(lab, h)
     if handles:
-        axes[0, 0].legend(handles.values(), handles.keys(), loc="best")
+        axes[0, 0].legend(handles.values(), handles.keys(), loc="upper right", fontsize=6)
     fig.tight_layout()
     return fig

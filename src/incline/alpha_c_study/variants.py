@@ -1,0 +1,59 @@
+"""Which variants of an AlphaCStudy dataset (:mod:`.collect`) differ from its reference in
+what: the thickness series (only N and aspect differ) and the one-option variants, per
+preparation, an option that preparation never reads (READ_BY) not counted as a change. The
+figure (:mod:`incline.figures.alpha_c_study`), the thickness trend (:mod:`.trend`) and the
+table read them from here."""
+from __future__ import annotations
+
+#: the options that size a variant's box (the thickness h ~ sqrt(N aspect))
+SIZE = ("n_grains", "aspect")
+
+#: per option prefix, the preparations that read it (any other option: all of them)
+READ_BY = {"av_": ("AV",), "gg_": ("GG",), "rl_": ("RL", "AV")}
+#: options a variant may change besides N and aspect and still be drawn against h (hollow)
+THICKNESS_ALSO = ("rl_slices",)
+
+
+def _read_by(option, prep):
+    """Whether preparation ``prep`` reads ``option`` (READ_BY; None: every preparation)."""
+    for prefix, preps in READ_BY.items():
+        if option.startswith(prefix):
+            return prep is None or prep in preps
+    return True
+
+
+def _diffs(ds, prep):
+    """(reference, [(variant, options it changes that prep reads, same N and aspect)])."""
+    variants = [str(v) for v in ds.variant.values]
+    ref = str(ds.attrs.get("reference") or "") or variants[0]
+    varied = [k for k in str(ds.attrs.get("varied", "")).split() if _read_by(k, prep)]
+
+    def opt(k, v):
+        return ds[f"option_{k}"].sel(variant=v).values.item()
+
+    out = []
+    for v in variants:
+        diff = [k for k in varied if str(opt(k, v)) != str(opt(k, ref))]
+        same_size = all(ds[k].sel(variant=v).item() == ds[k].sel(variant=ref).item() for k in SIZE)
+        out.append((v, diff, same_size))
+    return ref, out
+
+
+def groups(ds, prep=None):
+    """(reference, thickness variants, {option: variants changing only it}) of ``ds``, for
+    preparation ``prep`` (its unread options ignored, module docstring) or for all (None)."""
+    ref, diffs = _diffs(ds, prep)
+    thick, sens = [], {}
+    for v, diff, same_size in diffs:
+        if not diff:
+            thick.append(v)
+        elif len(diff) == 1 and same_size:
+            sens.setdefault(diff[0], [ref]).append(v)
+    return ref, thick, sens
+
+
+def hollow_thickness(ds, prep=None):
+    """The variants drawn hollow against h for ``prep``: they change, besides N and aspect,
+    only options of THICKNESS_ALSO."""
+    return [v for v, diff, _ in _diffs(ds, prep)[1]
+            if diff and set(diff) <= set(THICKNESS_ALSO)]
