@@ -492,3 +492,15 @@ def test_the_thickness_trend_recovers_the_logarithmic_form():
     assert t["per_doubling"] == pytest.approx(float(log_curve(0.5, 0.06, mid) - log_curve(0.5, 0.06, 2 * mid)))
     assert t["log_max"] < 1e-9 and t["plateau_max"] > 0.05
     assert thickness_trend(_thickness_study(lambda h: 16.0, hs=(8.0, 12.0)), "RL") is None
+
+
+def test_a_variant_without_a_scan_of_a_preparation_gives_it_no_column():
+    """An AV-only variant changing av_arrest and max_time changes, for RL (which never reads
+    av_*), max_time alone; with no RL scan it gives RL no max_time column, and the figure none."""
+    scans = [synthetic_scan({15: 1.0, 17: 0.0}, variant="h12", prep=p) for p in ("RL", "AV")]
+    scans.append(synthetic_scan({20: 1.0, 22: 0.0}, variant="long", prep="AV",
+                                av_arrest="until_static", max_time=3000.0))
+    ds = study_dataset(scans, reference="h12")
+    assert groups(ds, "RL")[2] == {} and groups(ds, "AV")[2] == {}
+    axes = figure(ds).axes
+    assert len(axes) == 2 and axes[0].get_title() == "thickness"   # alpha_c and phi against h

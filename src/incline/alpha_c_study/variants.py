@@ -22,6 +22,11 @@ def _read_by(option, prep):
     return True
 
 
+def _ran(ds, variant, prep):
+    """Whether ``ds`` holds a layer of ``variant`` prepared by ``prep``."""
+    return float(ds.n_runs.sel(variant=variant, prep=prep).sum()) > 0
+
+
 def _diffs(ds, prep):
     """(reference, [(variant, options it changes that prep reads, same N and aspect)])."""
     variants = [str(v) for v in ds.variant.values]
@@ -41,10 +46,13 @@ def _diffs(ds, prep):
 
 def groups(ds, prep=None):
     """(reference, thickness variants, {option: variants changing only it}) of ``ds``, for
-    preparation ``prep`` (its unread options ignored, module docstring) or for all (None)."""
+    preparation ``prep`` (its unread options ignored, module docstring; only the variants
+    with a scan of ``prep``, the reference always) or for all (None)."""
     ref, diffs = _diffs(ds, prep)
     thick, sens = [], {}
     for v, diff, same_size in diffs:
+        if prep is not None and v != ref and not _ran(ds, v, prep):
+            continue
         if not diff:
             thick.append(v)
         elif len(diff) == 1 and same_size:
