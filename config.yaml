@@ -155,6 +155,12 @@ scales:
                      preps: [RL, AV], alphas: {RL: [14, 17], AV: [14, 17]}}
         h24_L2h_s3: {n_grains: 1200, aspect: 0.5, rl_slices: 3, preps: [RL],
                      alphas: {RL: [14, 17]}}
+        # at kn = 1e4 the paper's single rain lands at h ~ 48 (RL and AV, one layer each,
+        # docs/alpha_c.md): the thickness series at that stiffness, with kn1e4 (h ~ 12); not run yet
+        h24_L2h_kn1e4: {n_grains: 1200, aspect: 0.5, kn: 10000, av_flow_alpha: 18,
+                        preps: [RL, AV], alphas: {RL: [14, 17], AV: [14, 17]}}
+        h48_L2h_kn1e4: {n_grains: 4800, aspect: 0.5, kn: 10000, av_flow_alpha: 18,
+                        preps: [RL, AV], alphas: {RL: [14, 17], AV: [14, 17]}}
         # sensitivity (item 4), each one option changed from h12 (N = 900, h ~ 12); the time
         # step follows the contact time (dt_over_tc fixed), so kn 1e5 costs 10x kn 1e3
         kn1e4: {n_grains: 900, aspect: 0.1667, kn: 10000}
