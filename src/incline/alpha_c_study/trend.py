@@ -70,7 +70,7 @@ def thickness_trend(ds, prep):
     (fitted minus measured, deg) and their largest magnitude; None with fewer than
     MIN_POINTS thicknesses."""
     variants, h, alpha = thickness_points(ds, prep)
-    if len(h) < MIN_POINTS or len(np.unique(h)) < MIN_POINTS:
+    if len(np.unique(h)) < MIN_POINTS:      # distinct thicknesses
         return None
     t = np.tan(np.radians(alpha))
     p0, c = _fit(1.0 / h, t)
