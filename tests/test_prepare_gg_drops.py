@@ -2,6 +2,7 @@
 import numpy as np
 import pytest
 
+from incline.dem._kernels import equilibrium_measures
 from incline.dem.deposit import Deposit
 from incline.prepare import grain_by_grain as GG
 from incline.prepare.settings import PrepareConfig
@@ -60,11 +61,50 @@ def test_region_chunk_in_pieces_takes_the_steps_of_one_chunk():
     crit = GG.drop_criterion(cfg)
     whole, parts = (dep.simulation(cfg.model(), 0.0, idx) for _ in range(2))
     for sim, piece in ((whole, GG.CHUNK), (parts, 7)):
-        while GG._region_chunk(sim, cfg.gg_gamma, crit, piece, lambda: False) != "static":
+        while GG._region_chunk(sim, cfg.gg_gamma, crit, GG.CHUNK, piece, lambda: False) != "static":
             assert sim.step < 20 * GG.CHUNK
     assert parts.step == whole.step and whole.step % GG.CHUNK != 0
     for a in ("x", "y", "vx", "vy", "w"):
         np.testing.assert_array_equal(getattr(whole, a), getattr(parts, a))
+
+
+def test_chunk_holds_the_drop_criterion_at_every_stiffness():
+    """chunk_steps: CHUNK at the default kn (the GG layers of the scheme before the rule,
+    bit for bit), and at kn = 1e4 and 1e5 (where the hold of gg_hold_time is longer than
+    CHUNK steps) at least twice the hold, so that the criterion, counted from zero in each
+    chunk, can hold within one."""
+    for kn, plain in ((1e3, True), (1e4, False), (1e5, False)):
+        cfg = PrepareConfig(prep="GG", alpha=0.0, n_grains=100, kn=kn)
+        crit, dt = GG.drop_criterion(cfg), cfg.drop_model().dt
+        hold = crit.hold_checks(dt) * crit.check_every
+        assert (GG.chunk_steps(crit, dt) == GG.CHUNK) == plain
+        assert GG.chunk_steps(crit, dt) >= 2 * hold and hold * dt >= cfg.gg_hold_time
+        assert (hold > GG.CHUNK) == (not plain)
+
+
+@pytest.mark.parametrize("kn", [1e3, 1e4])
+def test_a_stiff_drop_settles_by_the_criterion_before_the_time_limit(kn):
+    """A grain dropped on a flat row of fixed discs comes to rest under the drops' damping in
+    a few time units at any stiffness: _relax_drop reports it settled well before
+    gg_max_drop_time, and the deposit it leaves meets the drop criterion (force and torque
+    on every grain < gg_force_tol of its weight). Before chunk_steps, at kn = 1e4 the hold
+    (530 steps) never fitted in a chunk of 500 and every drop ran to gg_max_drop_time."""
+    cfg = PrepareConfig(prep="GG", alpha=0.0, n_grains=100, kn=kn)
+    L = 20.0
+    xs = np.arange(0.5, L, 1.0)
+    n0 = len(xs)
+    dep = Deposit(xs, np.zeros(n0), np.full(n0, 0.5), np.ones(n0), np.ones(n0), L, capacity=1)
+    g = dep.add(5.2, np.sqrt(1.0 - 0.3 ** 2) + cfg.gg_gap, 0.5, 1.0)   # off the crest
+    stats = {k: 0 for k in GG.COUNTERS}
+    crit = GG.drop_criterion(cfg)
+    settled, t_drop, steps = GG._relax_drop(dep, g, cfg, crit, stats)
+    assert settled and t_drop < 0.5 * cfg.gg_max_drop_time
+    sim = dep.simulation(cfg.drop_model(), cfg.alpha)     # forces of the state it left
+    fm, tm, ke = equilibrium_measures(sim.fx, sim.fy, sim.tq, sim.vx, sim.vy, sim.w, sim.mass,
+                                      sim.inertia, sim.radius, sim.fixed, 1.0)
+    assert fm < cfg.gg_force_tol and tm < cfg.gg_force_tol and ke < crit.ke_tol, (fm, tm, ke)
+    # it rolled into the hollow between the discs at x = 4.5 and 5.5 (centre sqrt(3)/2 up)
+    assert abs(dep.x[g] - 5.0) < 1e-3 and abs(dep.y[g] - np.sqrt(0.75)) < 1e-2
 
 
 _REAL_REGION_CHUNK = GG._region_chunk

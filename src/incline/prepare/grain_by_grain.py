@@ -17,8 +17,8 @@ rolling down the slope, which an undamped deposit allows; the release check test
 finished layer, not the deposition. ``gg_dynamics="own"`` relaxes each drop (and each
 whole-deposit relaxation) under the layer's own dynamics instead: contact damping only
 while the kinetic energy per mobile grain of the simulated region is at least
-``ke_switch``, checked every CHUNK steps, then ``gg_gamma`` to the criterion, as the
-common settling end does. ``gg_scheme="full"`` relaxes the whole layer after
+``ke_switch``, checked every chunk (:func:`chunk_steps`), then ``gg_gamma`` to the
+criterion, as the common settling end does. ``gg_scheme="full"`` relaxes the whole layer after
 every drop instead (the slow reference; ``benchmarks/gg_local_vs_full.py`` compares the
 two, docs/prepare.md gives the figures and why the parameters are what they are).
 ``gg_dt_over_tc`` > 0 gives the drops and the whole-deposit relaxations their own time step
@@ -48,7 +48,8 @@ from .settle import runaway, settle
 
 log = logging.getLogger("incline.prepare")
 
-CHUNK = 500          # steps between the end tests of a drop region (and of its relaxation)
+CHUNK = 500          # steps between the end tests of a drop region (and of its relaxation),
+                     # at least; chunk_steps gives the length used
 REPLAY_SPLIT = 10    # a replayed region's end test comes this many times more often
 COUNTERS = ("drop_regions", "drop_unsettled", "drop_replays", "global_relaxations",
             "global_steps", "global_wall")
@@ -56,7 +57,7 @@ COUNTERS = ("drop_regions", "drop_unsettled", "drop_replays", "global_relaxation
 
 # What each whole-deposit relaxation did, kept as Layer variables ``gg_relax_<name>`` when
 # ``flow_detect`` is not "off" (read only: the layer is the same bit for bit): per
-# relaxation (dimension ``gg_relaxation``) and per sample, every CHUNK steps of it
+# relaxation (dimension ``gg_relaxation``) and per sample, every chunk (chunk_steps) of it
 # (``gg_relax_sample``). The data to tell a deposit that creeps under the drops' damping (it
 # will flow) from one that settles, before the final settle. name: (dtype, dim, unit, what)
 RELAX_RECORDS = {
@@ -104,6 +105,18 @@ def drop_criterion(cfg: PrepareConfig) -> StaticCriterion:
     return StaticCriterion(cfg.gg_force_tol, 1e-6, cfg.gg_hold_time, check_every=10)
 
 
+def chunk_steps(crit: StaticCriterion, dt: float) -> int:
+    """Steps between the end tests of a drop region or of a whole-deposit relaxation: CHUNK,
+    or twice the hold of ``crit`` (its hold_checks consecutive checks, in steps of dt) where
+    that is longer. Each chunk counts the criterion's consecutive checks from zero, so the
+    hold must fit in one: with chunks of CHUNK steps a hold longer than CHUNK could never be
+    seen, and every drop ran to gg_max_drop_time (at the default dt_over_tc the hold of
+    gg_hold_time 0.2 is 170 steps at kn = 1e3, 530 at kn = 1e4; docs/prepare.md). Where
+    twice the hold fits in CHUNK (kn up to ~2.3e3 at the default dt) it is CHUNK, the
+    steps and the layers those of the scheme before this rule, bit for bit."""
+    return max(CHUNK, 2 * crit.hold_checks(dt) * crit.check_every)
+
+
 def _switched(sim, cfg: PrepareConfig, own: bool) -> bool:
     """Whether a relaxation under the layer's own dynamics (``gg_dynamics="own"``) goes on
     without global damping: True while ``own`` and the kinetic energy per mobile grain of
@@ -114,18 +127,19 @@ def _switched(sim, cfg: PrepareConfig, own: bool) -> bool:
 def relax_whole(deposit: Deposit, cfg: PrepareConfig, crit: StaticCriterion, samples=None):
     """The whole deposit relaxed under the drops' dynamics and criterion, for at most
     gg_max_drop_time (``gg_global_rows``): returns (simulated time, steps, wall seconds,
-    settled). With ``samples`` (a list), every CHUNK steps one (simulated time since the
-    relaxation's start, kinetic energy per mobile grain in <m> g <d>, mean downhill velocity
-    of the mobile grains in sqrt(g <d>)) is appended to it: what the deposit does while it
+    settled). With ``samples`` (a list), every chunk (:func:`chunk_steps`) one (simulated
+    time since the relaxation's start, kinetic energy per mobile grain in <m> g <d>, mean
+    downhill velocity of the mobile grains in sqrt(g <d>)) is appended to it: what the deposit does while it
     relaxes, read only (the trajectory is the same with or without)."""
     t0 = _time.perf_counter()
     sim = deposit.simulation(cfg.drop_model(), cfg.alpha)
     own = cfg.gg_dynamics == "own"
     mob = sim.fixed == 0
     settled = False
+    chunk = chunk_steps(crit, sim.dt)
     while sim.time < cfg.gg_max_drop_time:
         try:
-            settled = sim.run(CHUNK, gamma=0.0 if own else cfg.gg_gamma, criterion=crit)[0] == "static"
+            settled = sim.run(chunk, gamma=0.0 if own else cfg.gg_gamma, criterion=crit)[0] == "static"
         except SimulationError as err:
             raise RunawayDrop.test(sim, err) from err
         if samples is not None:
@@ -138,19 +152,19 @@ def relax_whole(deposit: Deposit, cfg: PrepareConfig, crit: StaticCriterion, sam
     return sim.time, sim.step, _time.perf_counter() - t0, settled
 
 
-def _region_chunk(sim, gamma: float, crit: StaticCriterion, piece: int, ended):
-    """CHUNK steps of a drop region under the global damping ``gamma``, to the static criterion, run
-    in pieces of ``piece`` steps: the criterion's count of consecutive checks is carried
-    from piece to piece, so the steps and the checks are those of one run of CHUNK steps
-    (the engine's checks fall on global step numbers); with piece < CHUNK it stops after
-    the first piece at which ``ended()`` (the region's end test) holds. Returns the
-    status ("static" or "done")."""
+def _region_chunk(sim, gamma: float, crit: StaticCriterion, chunk: int, piece: int, ended):
+    """``chunk`` steps (:func:`chunk_steps`) of a drop region under the global damping
+    ``gamma``, to the static criterion, run in pieces of ``piece`` steps: the criterion's
+    count of consecutive checks is carried from piece to piece, so the steps and the checks
+    are those of one run of ``chunk`` steps (the engine's checks fall on global step
+    numbers); with piece < chunk it stops after the first piece at which ``ended()`` (the
+    region's end test) holds. Returns the status ("static" or "done")."""
     held, done = 0, 0
     while True:
-        n = min(piece, CHUNK - done)
+        n = min(piece, chunk - done)
         status, held = sim.run(n, gamma=gamma, criterion=crit, _held=held)
         done += n
-        if status == "static" or done >= CHUNK or ended():
+        if status == "static" or done >= chunk or ended():
             return status
 
 
@@ -163,12 +177,13 @@ def _relax_drop(deposit: Deposit, g: int, cfg: PrepareConfig, crit: StaticCriter
     gg_active_radius + gg_shell, so a grain must travel gg_shell - 2 r_max (``reach``, r_max
     the largest radius; > 0 as gg_shell > d_max is required) to touch one. The region ends
     once a moving grain has moved 0.4 gg_shell (or 0.9 reach where that is less; with the
-    default sizes 0.4 gg_shell = 1 < 0.9 reach = 1.17), tested every CHUNK steps; a fast
-    grain (a weakly damped drop, gg_gamma << 1) can cover the rest of the reach within CHUNK
-    steps and end inside a left-out grain, which no force ever pushed back (the next region
-    then starts with grains overlapping: "step 0: overlap ..."). So when a chunk ends with a
+    default sizes 0.4 gg_shell = 1 < 0.9 reach = 1.17), tested every chunk
+    (:func:`chunk_steps`); a fast grain (a weakly damped drop, gg_gamma << 1) can cover the
+    rest of the reach within a chunk and end inside a left-out grain, which no force ever
+    pushed back (the next region then starts with grains overlapping: "step 0: overlap
+    ..."). So when a chunk ends with a
     grain beyond reach, the region is discarded (the deposit still holds its start), and
-    simulated again from its start, the end test then every CHUNK / REPLAY_SPLIT steps (the
+    simulated again from its start, the end test then every chunk / REPLAY_SPLIT steps (the
     same trajectory, ended sooner), and so on down to every step, for the rest of this drop
     (``drop_replays`` counts them). A region whose grains stay within reach is simulated
     exactly as without this test."""
@@ -177,7 +192,7 @@ def _relax_drop(deposit: Deposit, g: int, cfg: PrepareConfig, crit: StaticCriter
     local = cfg.gg_scheme == "local"
     reach = cfg.gg_shell - 2.0 * float(np.max(deposit.radius[:deposit.n]))
     limit = min(0.4 * cfg.gg_shell, 0.9 * reach)   # the end test (0.4 gg_shell by default)
-    piece = CHUNK
+    chunk = piece = chunk_steps(crit, model.dt)
     own = cfg.gg_dynamics == "own"   # undamped until the switch, then gg_gamma to the end
     steps = 0
     settled = False
@@ -210,7 +225,7 @@ def _relax_drop(deposit: Deposit, g: int, cfg: PrepareConfig, crit: StaticCriter
         own_start = own
         while True:
             try:
-                status = _region_chunk(sim, 0.0 if own else cfg.gg_gamma, crit, piece,
+                status = _region_chunk(sim, 0.0 if own else cfg.gg_gamma, crit, chunk, piece,
                                        ended if local else lambda: False)
             except SimulationError as err:
                 raise RunawayDrop.test(sim, err) from err
