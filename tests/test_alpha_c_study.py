@@ -17,8 +17,9 @@ from incline import cli
 from incline.alpha_c_study import resolve
 from incline.alpha_c_study.collect import scan_from_layers, scans_of, study_dataset
 from incline.alpha_c_study.table import markdown
-from incline.alpha_c_study.trend import log_curve, plateau_curve, thickness_trend
+from incline.alpha_c_study.trend import log_curve, plateau_curve, thickness_trend, trends
 from incline.datasets import DatasetError, check, read
+from incline.alpha_c_study.variants import series
 from incline.figures.alpha_c_study import figure, groups, hollow_thickness
 from incline.io import read_netcdf, write_netcdf
 from incline.prepare.alpha_c import scan_round
@@ -492,6 +493,43 @@ def test_the_thickness_trend_recovers_the_logarithmic_form():
     assert t["per_doubling"] == pytest.approx(float(log_curve(0.5, 0.06, mid) - log_curve(0.5, 0.06, 2 * mid)))
     assert t["log_max"] < 1e-9 and t["plateau_max"] > 0.05
     assert thickness_trend(_thickness_study(lambda h: 16.0, hs=(8.0, 12.0)), "RL") is None
+
+
+def test_a_thickness_series_at_another_stiffness_has_its_own_trend():
+    """Variants at kn = 1e4 at three sizes (k12 of the reference's size, k24, k48) are a
+    series of their own (variants.series), apart from the reference's (kn 1e3 at h 8-24); a
+    kn = 1e5 variant at one size is none. Each series' trend gives back the plateau form it
+    was made from, the table carries both lines, the figure draws the series, and k12 is
+    still a point of the kn column."""
+    ref_curve = lambda h: float(plateau_curve(14.0, 0.6, h))
+    stiff_curve = lambda h: float(plateau_curve(15.0, 0.4, h))
+    scans, truth = [], {}
+    for name, h, kn, curve in (("h8", 8.0, 1e3, ref_curve), ("h12", 12.0, 1e3, ref_curve),
+                               ("h24", 24.0, 1e3, ref_curve), ("k12", 12.0, 1e4, stiff_curve),
+                               ("k24", 24.0, 1e4, stiff_curve), ("k48", 48.0, 1e4, stiff_curve),
+                               ("k5", 12.0, 1e5, stiff_curve)):
+        scans.append(synthetic_scan({14: 1.0, 19: 0.0}, variant=name, kn=kn,
+                                    n_grains=int(1.03 * h * h * 6)))
+        truth[name] = (h, curve(h))
+    ds = study_dataset(scans, reference="h12")
+    for name, (h, a) in truth.items():
+        ds["h"].loc[{"variant": name, "prep": "RL"}] = h
+        ds["alpha_c"].loc[{"variant": name, "prep": "RL"}] = a
+    assert series(ds, "RL") == [("kn 10000", ["k12", "k24", "k48"])]
+    # one thickness at two periods (N aspect alike: h24 and h24_L2h) is not a series
+    two_periods = [synthetic_scan({14: 1.0, 19: 0.0}, variant=v, kn=2e4, n_grains=n, prep_aspect=a)
+                   for v, n, a in (("m24", 3600, 1 / 6), ("m24L", 1200, 0.5))]
+    assert series(study_dataset(scans + two_periods, reference="h12"), "RL") == series(ds, "RL")
+    ref_t, stiff_t = trends(ds, "RL")
+    assert ref_t["variants"] == ["h8", "h12", "h24"] and ref_t["label"] == ""
+    assert ref_t["alpha_inf"] == pytest.approx(14.0, abs=1e-9)
+    assert stiff_t["variants"] == ["k12", "k24", "k48"]
+    assert stiff_t["alpha_inf"] == pytest.approx(15.0, abs=1e-9) and stiff_t["c"] == pytest.approx(0.4, abs=1e-9)
+    text = markdown(ds)
+    assert "- trend RL (h: alpha_c) 8.0: " in text and "- trend RL at kn 10000 (h: alpha_c) 12.0: " in text
+    fig = figure(ds)
+    assert "RL, kn 10000" in fig.axes[0].get_legend_handles_labels()[1]
+    assert groups(ds, "RL")[2]["kn"] == ["h12", "k12", "k5"]
 
 
 def test_a_variant_without_a_scan_of_a_preparation_gives_it_no_column():

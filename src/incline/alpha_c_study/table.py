@@ -6,7 +6,7 @@ from __future__ import annotations
 import math
 
 from .trend import line as trend_line
-from .trend import thickness_trend
+from .trend import trends
 
 HEADER = ("| variant | prep | N | h (<d>) | seeds | resolution | alpha_c (deg) | transition: all "
           "static - none static (width) | phi_bulk (lowest 2 angles) | status, rounds | layers |")
@@ -50,13 +50,13 @@ def counts(ds, variant: str, prep: str) -> str:
 
 def markdown(ds) -> str:
     """The table (header and one row per scan), the static counts and, per preparation with
-    at least 3 thicknesses, its alpha_c(h) trend (:mod:`.trend`), as docs/alpha_c.md holds
-    them."""
+    at least 3 thicknesses, its alpha_c(h) trends (:mod:`.trend`: the reference's series and
+    any other, :func:`.variants.series`), as docs/alpha_c.md holds them."""
     lines = [HEADER, "|" + "---|" * HEADER.count(" | ") + "---|"]
     lines += [row(ds, v, p) for v, p in scans(ds)]
     lines += ["", "Static counts per angle (of the seeds):", ""]
     lines += [counts(ds, v, p) for v, p in scans(ds)]
-    found = [t for t in (thickness_trend(ds, str(p)) for p in ds.prep.values) if t is not None]
+    found = [t for p in ds.prep.values for t in trends(ds, str(p))]
     if found:
         lines += ["", "alpha_c(h) against the stopping angle's forms (src/incline/alpha_c_study/"
                   "trend.py):", ""]

@@ -1,6 +1,6 @@
 """Which variants of an AlphaCStudy dataset (:mod:`.collect`) differ from its reference in
-what: the thickness series (only N and aspect differ) and the one-option variants, per
-preparation, an option that preparation never reads (READ_BY) not counted as a change. The
+what: the thickness series (only N and aspect differ; and the series at other option
+values, :func:`series`) and the one-option variants, per preparation, an option that preparation never reads (READ_BY) not counted as a change. The
 figure (:mod:`incline.figures.alpha_c_study`), the thickness trend (:mod:`.trend`) and the
 table read them from here."""
 from __future__ import annotations
@@ -58,6 +58,42 @@ def groups(ds, prep=None):
         elif len(diff) == 1 and same_size:
             sens.setdefault(diff[0], [ref]).append(v)
     return ref, thick, sens
+
+
+def series(ds, prep):
+    """The thickness series of ``prep`` besides the reference's (:func:`groups`' thickness
+    variants and :func:`hollow_thickness`): ``[(label, variants)]``, one per set of option
+    values (besides N, aspect and THICKNESS_ALSO) that variants with a scan of ``prep``
+    change from the reference alike, where those variants span at least 2 thicknesses
+    (:func:`thickness_class`); ``label``
+    names the options and values ("kn 10000"). E.g. the layers at kn = 1e4 at h ~ 12, 24 and
+    48. Sorted by label."""
+    ref, diffs = _diffs(ds, prep)
+    found = {}
+    for v, diff, _ in diffs:
+        key = tuple(k for k in diff if k not in THICKNESS_ALSO)
+        if v == ref or not key or not _ran(ds, v, prep):
+            continue
+        label = ", ".join(f"{k} {_shown(ds[f'option_{k}'].sel(variant=v).values.item())}"
+                          for k in key)
+        found.setdefault(label, []).append(v)
+    return [(label, vs) for label, vs in sorted(found.items())
+            if len({thickness_class(ds, v) for v in vs}) >= 2]
+
+
+def thickness_class(ds, variant):
+    """round(N aspect) of ``variant``: the layer's thickness up to a constant (h ~ sqrt(N
+    aspect a / phi), a the mean grain area): variants with the same class are one thickness
+    (at another period L, e.g. h24 and h24_L2h), whatever their measured h."""
+    return round(float(ds["n_grains"].sel(variant=variant)) * float(ds["aspect"].sel(variant=variant)))
+
+
+def _shown(value):
+    """An option's value as a label shows it: a number in %g, anything else as it is."""
+    try:
+        return f"{float(value):g}"
+    except (TypeError, ValueError):
+        return str(value)
 
 
 def hollow_thickness(ds, prep=None):

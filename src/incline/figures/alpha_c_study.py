@@ -8,7 +8,9 @@ measured thickness h (<d>) for the *thickness* variants, those with the referenc
 (only N and aspect differ), and, as open markers, those whose rain is also cut into slices
 (``rl_slices``, which a thick RL layer needs: docs/alpha_c.md), with the plateau form of
 the stopping angle fitted to them dashed (:mod:`incline.alpha_c_study.trend`, where a
-preparation has 3 thicknesses or more); one further column per
+preparation has 3 thicknesses or more), and, white markers on a dotted line, each thickness
+series at other option values (:func:`incline.alpha_c_study.variants.series`: e.g. kn =
+1e4 at h ~ 12, 24 and 48; its trend is in the table); one further column per
 option that a variant alone changes from the reference (kn, restitution, kt/kn, base spacing,
 ...; a choice such as the AV arrest mode on a categorical axis), the reference drawn at its
 own value. Per preparation, an option that preparation never reads is not counted as a
@@ -21,7 +23,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..alpha_c_study.trend import plateau_curve, thickness_trend
-from ..alpha_c_study.variants import groups, hollow_thickness
+from ..alpha_c_study.variants import groups, hollow_thickness, series
 from ._common import color, marker, plt
 
 LABELS = {"kn": "kn (<m> g / <d>)", "restitution": "restitution e",
@@ -42,7 +44,11 @@ def _categories(values):
         return list(dict.fromkeys(str(v) for v in values))
 
 
-def _points(ax, ds, variants, x_of, y, err, prep, label, hollow=False):
+#: how the h column draws a thickness series other than the reference's (variants.series)
+SERIES_STYLE = {"mfc": "white", "ls": ":"}
+
+
+def _points(ax, ds, variants, x_of, y, err, prep, label, hollow=False, style=None):
     xs, ys, lo, hi = [], [], [], []
     for v in variants:
         r = ds.sel(variant=v, prep=prep)
@@ -64,7 +70,7 @@ def _points(ax, ds, variants, x_of, y, err, prep, label, hollow=False):
         ax.errorbar(np.array(xs)[order], np.array(ys)[order],
                     yerr=[np.array(lo)[order], np.array(hi)[order]], color=color(prep),
                     marker=marker(prep), ms=4, lw=1, capsize=2, label=label,
-                    **({"mfc": "none", "ls": "none"} if hollow else {}))
+                    **({"mfc": "none", "ls": "none"} if hollow else {}), **(style or {}))
 
 
 def figure(ds):
@@ -117,6 +123,10 @@ def figure(ds):
                 axes[0, c].plot(hs, plateau_curve(trend["alpha_inf"], trend["c"], hs), ls="--",
                                 lw=0.8, color=color(p),
                                 label=f"{p}: tan alpha_inf + c/h, alpha_inf {trend['alpha_inf']:.1f}")
+            for label, members in (series(ds, p) if key == "h" else []):
+                for r, (y, err) in enumerate((("alpha_c", "transition"), ("phi", "phi_se"))):
+                    _points(axes[r, c], ds, members, x_of[p], y, err, p, f"{p}, {label}",
+                            style=SERIES_STYLE)
             if key == "h" and hollow[p]:
                 _points(axes[0, c], ds, hollow[p], x_of[p], "alpha_c", "transition", p,
                         f"{p}, rain in slices", hollow=True)
