@@ -161,6 +161,9 @@ scales:
                         preps: [RL, AV], alphas: {RL: [14, 17], AV: [14, 17]}}
         h48_L2h_kn1e4: {n_grains: 4800, aspect: 0.5, kn: 10000, av_flow_alpha: 18,
                         preps: [RL, AV], alphas: {RL: [14, 17], AV: [14, 17]}}
+        # AV at h ~ 12 and kn = 1e4 with the flow stage of h24_L2h_kn1e4 and h48_L2h_kn1e4 (18
+        # deg): the third thickness of AV's kn = 1e4 series (kn1e4 flows at the default 20)
+        kn1e4_f18: {n_grains: 900, aspect: 0.1667, kn: 10000, av_flow_alpha: 18, preps: [AV]}
         # sensitivity (item 4), each one option changed from h12 (N = 900, h ~ 12); the time
         # step follows the contact time (dt_over_tc fixed), so kn 1e5 costs 10x kn 1e3
         kn1e4: {n_grains: 900, aspect: 0.1667, kn: 10000}
