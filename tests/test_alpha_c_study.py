@@ -327,6 +327,30 @@ def test_collect_command_options_change_the_output(extra, layer_files, tmp_path,
     assert "v RL: N = 60" in capsys.readouterr().out
 
 
+def test_collect_command_replace_takes_the_later_scan(layer_files, tmp_path, capsys):
+    """A scan rerun (here: one layer flowing where it was static) given again by a later
+    --scans file is refused as given twice; with --replace the later one is the study's,
+    the other scans kept."""
+    files, state, d = layer_files
+    old, new, keep = (tmp_path / f"{n}.nc" for n in ("old", "new", "keep"))
+    assert cli.main(["alpha-c-study", "--scan", "v", "RL", state, *files, "--scan", "w", "RL",
+                     files[0], "--out", str(old)]) == 0
+    lay = read_netcdf(files[2])
+    lay.attrs.update(outcome="flowing")
+    rerun = str(write_netcdf(lay, tmp_path / "a14s0_rerun.nc"))
+    assert cli.main(["alpha-c-study", "--scan", "v", "RL", state, *files[:2], rerun, *files[3:],
+                     "--out", str(new)]) == 0
+    assert cli.main(["alpha-c-study", "--scans", str(old), str(new), "--out", str(keep)]) == 2
+    assert "given twice" in capsys.readouterr().err
+    assert cli.main(["alpha-c-study", "--scans", str(old), str(new), "--replace",
+                     "--out", str(keep)]) == 0
+    assert "replaced: v RL (6 layers)" in capsys.readouterr().out
+    ds = read(keep, "AlphaCStudy")
+    assert sorted(str(v) for v in ds.variant.values) == ["v", "w"]
+    assert int(ds.n_static.sel(variant="v", prep="RL", alpha=14.0)) == 0   # the rerun's
+    assert float(ds.alpha_c.sel(variant="v", prep="RL")) == pytest.approx(12.0)  # f 1, 0 at 10, 14
+
+
 def test_collect_command_refuses_on_one_line(layer_files, tmp_path, capsys):
     files, _, _ = layer_files
     assert cli.main(["alpha-c-study", "--scan", "v", "AV", files[0],

@@ -15,7 +15,7 @@ def _collect(args):
     check_output(args.out)
     if not (args.scan or args.scans):
         raise ValueError("give --scan or --scans")
-    scans = []
+    given = []
     for group in args.scan or []:
         if len(group) < 3:
             raise ValueError(f"--scan {' '.join(group)}: give VARIANT PREP [STATE.json] LAYER...")
@@ -25,10 +25,18 @@ def _collect(args):
             with open(files[0]) as fh:
                 state = json.load(fh)
             files = files[1:]
-        scans.append(scan_from_layers(variant, prep, [read_attrs(p, "Layer") for p in files],
+        given.append(scan_from_layers(variant, prep, [read_attrs(p, "Layer") for p in files],
                                       state, args.resolution))
+    scans = []
     for path in args.scans or []:
         scans.extend(scans_of(read(path, "AlphaCStudy")))
+    scans += given      # the --scan groups after the files: with --replace they win
+    if args.replace:    # a scan given again replaces the earlier (a rerun after a fix)
+        last = {(s["variant"], s["prep"]): k for k, s in enumerate(scans)}
+        for k, s in enumerate(scans):
+            if last[(s["variant"], s["prep"])] != k:
+                print(f"replaced: {s['variant']} {s['prep']} ({len(s['layers'])} layers)")
+        scans = [s for k, s in enumerate(scans) if last[(s["variant"], s["prep"])] == k]
     ds = study_dataset(scans, reference=args.reference, phi_angles=args.phi_angles)
     write_netcdf(ds, args.out)
     for v in ds.variant.values:
@@ -69,6 +77,10 @@ def register(sub):
                    "round state (incline alpha-c-round), then its Layer files; repeat per scan")
     p.add_argument("--scans", nargs="+", metavar="STUDY.nc",
                    help="AlphaCStudy files (of single scans) whose scans are collected too")
+    p.add_argument("--replace", action="store_true",
+                   help="a scan (variant and preparation) given again replaces the earlier "
+                   "one: later --scans files over earlier ones, --scan groups over all (a "
+                   "scan rerun after a fix); without it, a scan given twice is refused")
     add_option(p, "study_reference", "--reference", dest="reference")
     add_option(p, "phi_angles")
     add_option(p, "study_resolution", "--resolution", dest="resolution")
