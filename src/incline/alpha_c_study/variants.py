@@ -1,8 +1,9 @@
 """Which variants of an AlphaCStudy dataset (:mod:`.collect`) differ from its reference in
 what: the thickness series (only N and aspect differ; and the series at other option
-values, :func:`series`) and the one-option variants, per preparation, an option that preparation never reads (READ_BY) not counted as a change. The
-figure (:mod:`incline.figures.alpha_c_study`), the thickness trend (:mod:`.trend`) and the
-table read them from here."""
+values, :func:`series`) and the one-option variants, per preparation, an option that
+preparation never reads (READ_BY) not counted as a change. The figure
+(:mod:`incline.figures.alpha_c_study`), the thickness trend (:mod:`.trend`) and the table
+read them from here."""
 from __future__ import annotations
 
 #: the options that size a variant's box (the thickness h ~ sqrt(N aspect))
@@ -65,9 +66,8 @@ def series(ds, prep):
     variants and :func:`hollow_thickness`): ``[(label, variants)]``, one per set of option
     values (besides N, aspect and THICKNESS_ALSO) that variants with a scan of ``prep``
     change from the reference alike, where those variants span at least 2 thicknesses
-    (:func:`thickness_class`); ``label``
-    names the options and values ("kn 10000"). E.g. the layers at kn = 1e4 at h ~ 12, 24 and
-    48. Sorted by label."""
+    (:func:`thickness_class`); ``label`` names the options and values ("kn 10000"). E.g.
+    the layers at kn = 1e4 at h ~ 12, 24 and 48. Sorted by label."""
     ref, diffs = _diffs(ds, prep)
     found = {}
     for v, diff, _ in diffs:
@@ -85,7 +85,8 @@ def thickness_class(ds, variant):
     """round(N aspect) of ``variant``: the layer's thickness up to a constant (h ~ sqrt(N
     aspect a / phi), a the mean grain area): variants with the same class are one thickness
     (at another period L, e.g. h24 and h24_L2h), whatever their measured h."""
-    return round(float(ds["n_grains"].sel(variant=variant)) * float(ds["aspect"].sel(variant=variant)))
+    n, aspect = (float(ds[k].sel(variant=variant)) for k in SIZE)
+    return round(n * aspect)
 
 
 def _shown(value):

@@ -129,8 +129,8 @@ def relax_whole(deposit: Deposit, cfg: PrepareConfig, crit: StaticCriterion, sam
     gg_max_drop_time (``gg_global_rows``): returns (simulated time, steps, wall seconds,
     settled). With ``samples`` (a list), every chunk (:func:`chunk_steps`) one (simulated
     time since the relaxation's start, kinetic energy per mobile grain in <m> g <d>, mean
-    downhill velocity of the mobile grains in sqrt(g <d>)) is appended to it: what the deposit does while it
-    relaxes, read only (the trajectory is the same with or without)."""
+    downhill velocity of the mobile grains in sqrt(g <d>)) is appended to it: what the
+    deposit does while it relaxes, read only (the trajectory is the same with or without)."""
     t0 = _time.perf_counter()
     sim = deposit.simulation(cfg.drop_model(), cfg.alpha)
     own = cfg.gg_dynamics == "own"
@@ -139,7 +139,8 @@ def relax_whole(deposit: Deposit, cfg: PrepareConfig, crit: StaticCriterion, sam
     chunk = chunk_steps(crit, sim.dt)
     while sim.time < cfg.gg_max_drop_time:
         try:
-            settled = sim.run(chunk, gamma=0.0 if own else cfg.gg_gamma, criterion=crit)[0] == "static"
+            status = sim.run(chunk, gamma=0.0 if own else cfg.gg_gamma, criterion=crit)[0]
+            settled = status == "static"
         except SimulationError as err:
             raise RunawayDrop.test(sim, err) from err
         if samples is not None:
