@@ -109,8 +109,9 @@ EXEMPT = {"fit": {"boot_levels"},   # tests/test_elastic_bootstrap.py: resamplin
                             "max_rounds"},
           # the alpha_c study's collect and figure: tests/test_alpha_c_study.py runs each
           # option against the base run (test_collect_command_options_change_the_output,
-          # test_collect_command_refuses_on_one_line, test_figure_command)
-          "alpha-c-study": {"scan", "scans", "reference", "phi_angles", "resolution"},
+          # test_collect_command_refuses_on_one_line, test_figure_command; --replace:
+          # test_collect_command_replace_takes_the_later_scan, which needs two studies)
+          "alpha-c-study": {"scan", "scans", "reference", "phi_angles", "resolution", "replace"},
           "alpha-c-study-figure": {"name", "dpi"},
           # the AV flow store changes no result by design (the same layer, cheaper):
           # tests/test_prepare_flow_store.py runs layers with and without it
