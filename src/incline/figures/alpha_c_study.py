@@ -46,9 +46,13 @@ def _categories(values):
 
 #: how the h column draws a thickness series other than the reference's (variants.series)
 SERIES_STYLE = {"mfc": "white", "ls": ":"}
+#: how it draws the variants whose rain is also cut into slices (variants.hollow_thickness)
+HOLLOW_STYLE = {"mfc": "none", "ls": "none"}
+#: the two rows: (variable, its bars)
+ROWS = (("alpha_c", "transition"), ("phi", "phi_se"))
 
 
-def _points(ax, ds, variants, x_of, y, err, prep, label, hollow=False, style=None):
+def _points(ax, ds, variants, x_of, y, err, prep, label, style=None):
     xs, ys, lo, hi = [], [], [], []
     for v in variants:
         r = ds.sel(variant=v, prep=prep)
@@ -70,7 +74,7 @@ def _points(ax, ds, variants, x_of, y, err, prep, label, hollow=False, style=Non
         ax.errorbar(np.array(xs)[order], np.array(ys)[order],
                     yerr=[np.array(lo)[order], np.array(hi)[order]], color=color(prep),
                     marker=marker(prep), ms=4, lw=1, capsize=2, label=label,
-                    **({"mfc": "none", "ls": "none"} if hollow else {}), **(style or {}))
+                    **(style or {}))
 
 
 def figure(ds):
@@ -115,23 +119,19 @@ def figure(ds):
             xlabel = LABELS.get(key, key)
         for p in preps:
             mine = per[p][1] if key == "h" else per[p][2].get(key, [])
-            _points(axes[0, c], ds, mine, x_of[p], "alpha_c", "transition", p, p)
-            _points(axes[1, c], ds, mine, x_of[p], "phi", "phi_se", p, p)
+            for r, (y, err) in enumerate(ROWS):
+                _points(axes[r, c], ds, mine, x_of[p], y, err, p, p)
             trend = thickness_trend(ds, p) if key == "h" else None
             if trend is not None:   # the plateau form of theta_stop(h), dashed (docs/alpha_c.md)
                 hs = np.geomspace(trend["h"][0], trend["h"][-1], 50)
                 axes[0, c].plot(hs, plateau_curve(trend["alpha_inf"], trend["c"], hs), ls="--",
                                 lw=0.8, color=color(p),
                                 label=f"{p}: tan alpha_inf + c/h, alpha_inf {trend['alpha_inf']:.1f}")
-            for label, members in (series(ds, p) if key == "h" else []):
-                for r, (y, err) in enumerate((("alpha_c", "transition"), ("phi", "phi_se"))):
-                    _points(axes[r, c], ds, members, x_of[p], y, err, p, f"{p}, {label}",
-                            style=SERIES_STYLE)
-            if key == "h" and hollow[p]:
-                _points(axes[0, c], ds, hollow[p], x_of[p], "alpha_c", "transition", p,
-                        f"{p}, rain in slices", hollow=True)
-                _points(axes[1, c], ds, hollow[p], x_of[p], "phi", "phi_se", p,
-                        f"{p}, rain in slices", hollow=True)
+            extra = ([(f"{p}, {label}", members, SERIES_STYLE) for label, members in series(ds, p)]
+                     + [(f"{p}, rain in slices", hollow[p], HOLLOW_STYLE)]) if key == "h" else []
+            for label, members, style in extra:
+                for r, (y, err) in enumerate(ROWS):
+                    _points(axes[r, c], ds, members, x_of[p], y, err, p, label, style=style)
         for r in (0, 1):
             axes[r, c].set_xlabel(xlabel)
             xs = [x_of[preps[0]](v) for v in variants]
