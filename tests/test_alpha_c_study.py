@@ -244,14 +244,19 @@ def test_an_option_off_in_the_reference_gets_a_linear_axis():
 
 def test_a_figure_of_many_options_wraps_onto_further_rows():
     """Thickness and 6 one-option variants: 7 columns, drawn as two blocks of two rows (5
-    columns, then 2) with no empty axes left; each block's first column carries the labels."""
+    columns, then 2) with no empty axes left but the first, which holds the thickness column's
+    legend; each block's first column carries the labels."""
     opts = {"kn": 1e4, "restitution": 0.9, "kt_over_kn": 1.0, "base_spacing": 1.3,
             "base_d_scale": 1.5, "rolling_friction": 0.1}
     scans = [synthetic_scan({16: 1.0, 17: 0.0}, variant="h12")]
     scans += [synthetic_scan({16: 1.0, 18: 0.0}, variant=k, **{k: v}) for k, v in opts.items()]
     fig = figure(study_dataset(scans, reference="h12"))
-    assert len(fig.axes) == 2 * 7
-    rows = sorted({round(ax.get_position().y0, 3) for ax in fig.axes})
+    spare = [ax for ax in fig.axes if not ax.axison]
+    assert len(spare) == 1 and spare[0].get_legend() is not None
+    assert fig.axes[0].get_legend() is None
+    data = [ax for ax in fig.axes if ax.axison]
+    assert len(data) == 2 * 7
+    rows = sorted({round(ax.get_position().y0, 3) for ax in data})
     assert len(rows) == 4
     labelled = [ax for ax in fig.axes if ax.get_ylabel()]
     assert sorted(ax.get_ylabel() for ax in labelled) == ["alpha_c (deg)"] * 2 + ["phi_bulk"] * 2

@@ -93,9 +93,14 @@ def figure(ds):
     nb = -(-len(cols) // nc)
     grid = plt.subplots(2 * nb, nc, figsize=(3.0 * nc, 5.0 * nb), squeeze=False, sharey="row")
     fig = grid[0]
-    for k in range(len(cols), nb * nc):        # the last block's empty places
+    spare = None                                # the legend's place: the first empty one
+    for k in range(len(cols), nb * nc):         # the last block's empty places
         for r in (0, 1):
-            fig.delaxes(grid[1][2 * (k // nc) + r, k % nc])
+            if spare is None:
+                spare = grid[1][2 * (k // nc) + r, k % nc]
+                spare.set_axis_off()
+            else:
+                fig.delaxes(grid[1][2 * (k // nc) + r, k % nc])
     # axes[r, c]: row r (0 alpha_c, 1 phi) of column c, whichever block it is in
     axes = np.array([[grid[1][2 * (c // nc) + r, c % nc] for c in range(len(cols))]
                      for r in (0, 1)])
@@ -149,7 +154,10 @@ def figure(ds):
     for ax in axes[0]:
         for h, lab in zip(*ax.get_legend_handles_labels()):
             handles.setdefault(lab, h)
-    if handles:
+    if handles and spare is not None:
+        spare.legend(handles.values(), handles.keys(), loc="upper left", fontsize=8,
+                     title="thickness column")
+    elif handles:
         axes[0, 0].legend(handles.values(), handles.keys(), loc="upper right", fontsize=6)
     fig.tight_layout()
     return fig
