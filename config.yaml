@@ -131,7 +131,7 @@ scales:
              alphas: {GG: [24, 30], RL: [16, 22], AV: [16, 22]}}
         h12: {n_grains: 900, aspect: 0.1667}
         # h24: AV's flow stage at 18 deg as at the paper scale (20 deg is not a steady flow at
-        # N = 3600, docs/prepare.md); h48 is not measured at either
+        # N = 3600, docs/prepare.md); h ~ 48 is measured in the box L ~ 2 h (h48_L2h, below)
         h24: {n_grains: 3600, aspect: 0.1667, av_flow_alpha: 18,
               alphas: {GG: [21, 25], RL: [14, 17], AV: [14, 17]}}
         # h = 48 at L = 6 h is 14 400 grains (a GG layer ~10 min per layer): defined, not run
@@ -156,7 +156,7 @@ scales:
         h24_L2h_s3: {n_grains: 1200, aspect: 0.5, rl_slices: 3, preps: [RL],
                      alphas: {RL: [14, 17]}}
         # at kn = 1e4 the paper's single rain lands at h ~ 48 (RL and AV, one layer each,
-        # docs/alpha_c.md): the thickness series at that stiffness, with kn1e4 (h ~ 12); not run yet
+        # docs/alpha_c.md): the thickness series at that stiffness, with kn1e4 (h ~ 12)
         h24_L2h_kn1e4: {n_grains: 1200, aspect: 0.5, kn: 10000, av_flow_alpha: 18,
                         preps: [RL, AV], alphas: {RL: [14, 17], AV: [14, 17]}}
         h48_L2h_kn1e4: {n_grains: 4800, aspect: 0.5, kn: 10000, av_flow_alpha: 18,
