@@ -155,8 +155,7 @@ def figure(ds):
         for h, lab in zip(*ax.get_legend_handles_labels()):
             handles.setdefault(lab, h)
     if handles and spare is not None:
-        spare.legend(handles.values(), handles.keys(), loc="upper left", fontsize=8,
-                     title="thickness column")
+        spare.legend(handles.values(), handles.keys(), loc="upper left", fontsize=8)
     elif handles:
         axes[0, 0].legend(handles.values(), handles.keys(), loc="upper right", fontsize=6)
     fig.tight_layout()
