@@ -93,14 +93,13 @@ def figure(ds):
     nb = -(-len(cols) // nc)
     grid = plt.subplots(2 * nb, nc, figsize=(3.0 * nc, 5.0 * nb), squeeze=False, sharey="row")
     fig = grid[0]
-    spare = None                                # the legend's place: the first empty one
-    for k in range(len(cols), nb * nc):         # the last block's empty places
-        for r in (0, 1):
-            if spare is None:
-                spare = grid[1][2 * (k // nc) + r, k % nc]
-                spare.set_axis_off()
-            else:
-                fig.delaxes(grid[1][2 * (k // nc) + r, k % nc])
+    # the last block's empty places: the first holds the legend, the others go
+    empty = [grid[1][2 * (k // nc) + r, k % nc] for k in range(len(cols), nb * nc) for r in (0, 1)]
+    spare = empty[0] if empty else None
+    if spare is not None:
+        spare.set_axis_off()
+    for ax in empty[1:]:
+        fig.delaxes(ax)
     # axes[r, c]: row r (0 alpha_c, 1 phi) of column c, whichever block it is in
     axes = np.array([[grid[1][2 * (c // nc) + r, c % nc] for c in range(len(cols))]
                      for r in (0, 1)])
